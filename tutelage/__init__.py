@@ -1,0 +1,8 @@
+"""tutelage: interactive imitation learning of object movement skills.
+
+A simulated humanoid learns object movement skills from a scripted human tutor and
+reproduces them on new objects, one-handed or bimanually (after Muehlig, Gienger &
+Steil 2012, "Interactive imitation learning of object movement skills").
+"""
+
+__version__ = "0.1.0"

@@ -1,0 +1,1 @@
+"""Task descriptors, null-space inverse kinematics, attractor dynamics, collision avoidance."""

@@ -1,0 +1,1 @@
+"""Sensors to detections: motion tracker, proprioception, head camera, tutor pose, saliency."""

@@ -1,0 +1,1 @@
+"""The simulated world: MuJoCo scene, tutor, scenario scripts and physical success checks."""

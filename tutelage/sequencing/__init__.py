@@ -1,0 +1,1 @@
+"""Movement primitives (scripted and learned) and the state chart that sequences them."""
