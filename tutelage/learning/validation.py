@@ -15,7 +15,8 @@ import numpy as np
 
 def _shape_text(shape: Sequence[int | None]) -> str:
     names = iter("NMKL")
-    return "(" + ", ".join(next(names) if s is None else str(s) for s in shape) + ")"
+    axes = [next(names) if s is None else str(s) for s in shape]
+    return "(" + ", ".join(axes) + ("," if len(axes) == 1 else "") + ")"
 
 
 def finite_array(name: str, value: object, shape: Sequence[int | None]) -> np.ndarray:

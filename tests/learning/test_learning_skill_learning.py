@@ -1,0 +1,108 @@
+"""End to end: the paper's two experiments, synthesised, and the pipeline's contract."""
+
+import numpy as np
+import pytest
+
+from tutelage.learning.demonstration import Demonstration, ObjectTrack
+from tutelage.learning.dtw import resample, warp_onto
+from tutelage.learning.imitation_metric import imitation_metric
+from tutelage.learning.skill_learning import learn_skill, select_task_space, update_skill
+from tutelage.learning.synthetic import pouring_demonstrations, stacking_demonstrations
+from tutelage.learning.task_space_pool import TaskSpace, project
+
+
+def _centre_to_centre(selection):
+    return [s for s in selection.positions if s.name in ("L1.center@L2.center", "L2.center@L1.center")]
+
+
+@pytest.mark.parametrize("seed", [0, 1])
+def test_stacking_selects_bottom_on_top_well_ahead_of_the_centres(seed):
+    selection = select_task_space(stacking_demonstrations(5, np.random.default_rng(seed)))
+    names = [s.name for s in selection.positions]
+    assert len(names) == 18
+    assert set(names[:2]) == {"L1.bottom@L2.top", "L2.top@L1.bottom"}  # the best and its mirror, as in Fig. 11
+    best, centres = selection.positions[0], _centre_to_centre(selection)
+    assert best.score > 2.0 * max(s.score for s in centres)
+    # Fig. 12: the chosen representation varies less at the end of the movement.
+    assert best.terms[-10:].mean() > 0.6 > max(s.terms[-10:].mean() for s in centres)
+
+
+@pytest.mark.parametrize("seed", [0, 1])
+def test_pouring_selects_top_to_top(seed):
+    selection = select_task_space(pouring_demonstrations(5, np.random.default_rng(seed)), include_angle=True)
+    assert selection.best in ("L1.top@L2.top", "L2.top@L1.top")
+    assert selection.positions[0].score > 1.3 * max(s.score for s in _centre_to_centre(selection))
+    assert [s.name for s in selection.angles] == ["L1.angle@L2", "L2.angle@L1"]
+
+
+def test_learn_skill_returns_a_deterministic_skill_on_linked_objects():
+    demonstrations = stacking_demonstrations(5, np.random.default_rng(2))
+    skill = learn_skill(demonstrations, name="stacking", seed=3)
+    again = learn_skill(demonstrations, name="stacking", seed=3)
+    assert np.array_equal(skill.position.gmm.covariances, again.position.gmm.covariances)
+    assert skill.task_space in ("L1.bottom@L2.top", "L2.top@L1.bottom")
+    assert skill.roles == {TaskSpace.parse(skill.task_space).moved: "moved", TaskSpace.parse(skill.task_space).reference: "reference"}
+    assert list(skill.pool_scores)[0] == skill.task_space and len(skill.pool_scores) == 18
+    assert skill.demonstrations == tuple(f"stacking-{k}" for k in range(1, 6))
+    assert skill.duration == pytest.approx(np.mean([d.duration for d in demonstrations]))
+    assert 1 <= skill.position.gmm.n_components <= 8
+    assert skill.position.responsibility_sums.sum() == pytest.approx(5 * 100)
+    reproduction = skill.reproduce()
+    assert reproduction.means.shape == (100, 3) and reproduction.covariances.shape == (100, 3, 3)
+    assert np.linalg.norm(reproduction.means[-1]) < 0.01  # ends with the bottom on the top, within 1 cm
+    # The constrained end is reproduced with a tight envelope, the free transport with a wide one.
+    assert np.trace(reproduction.covariances[-1]) < 0.1 * np.trace(reproduction.covariances[30])
+
+
+def test_the_orientation_model_is_learned_on_request():
+    skill = learn_skill(pouring_demonstrations(5, np.random.default_rng(4)), include_angle=True)
+    assert skill.orientation is not None and skill.orientation.task_space in ("L1.angle@L2", "L2.angle@L1")
+    assert skill.orientation.gmm.n_features == 2
+    assert len(skill.pool_scores) == 20
+
+
+def test_update_skill_merges_a_new_demonstration_without_the_old_ones():
+    demonstrations = stacking_demonstrations(6, np.random.default_rng(5))
+    skill = learn_skill(demonstrations[:3], seed=0)
+    new = demonstrations[5]
+    updated = update_skill(skill, new)
+    assert updated.demonstrations == skill.demonstrations + ("stacking-6",)
+    assert updated.position.responsibility_sums.sum() == pytest.approx(400)
+    assert updated.task_space == skill.task_space and updated.pool_scores == skill.pool_scores
+    # The new demonstration, on the skill's time base, is more likely under the updated model.
+    trajectory = resample(new.times, project(new, TaskSpace.parse(skill.task_space)), skill.time_steps)
+    on_time_base = warp_onto(trajectory, skill.reproduce().means)
+    before = imitation_metric(skill.position.gmm, skill.times(), on_time_base)
+    after = imitation_metric(updated.position.gmm, skill.times(), on_time_base)
+    assert after > before
+
+
+def test_a_named_task_space_learns_from_a_single_demonstration():
+    skill = learn_skill(stacking_demonstrations(1, np.random.default_rng(6)), task_space="L1.bottom@L2.top")
+    assert skill.task_space == "L1.bottom@L2.top" and skill.pool_scores == {}
+
+
+def _constant_demonstration():
+    count = 50
+    track = ObjectTrack(np.tile([0.5, 0.0, 0.85], (count, 1)), np.tile(np.eye(3), (count, 1, 1)), {"top": [0, 0, 0.05], "center": [0, 0, 0], "bottom": [0, 0, -0.05]})
+    other = ObjectTrack(np.tile([0.3, 0.1, 0.85], (count, 1)), np.tile(np.eye(3), (count, 1, 1)), track.feature_points)
+    return Demonstration(np.arange(count) * 0.01, track, other, "still")
+
+
+def test_bad_input_gives_errors_that_say_what_is_wrong():
+    demonstrations = stacking_demonstrations(3, np.random.default_rng(7))
+    with pytest.raises(ValueError, match="task-space selection needs at least 2 demonstrations, got 1"):
+        learn_skill(demonstrations[:1])
+    with pytest.raises(ValueError, match="still: the pose of L1 relative to L2 is degenerate: it is constant"):
+        learn_skill(demonstrations[:2] + [_constant_demonstration()])
+    with pytest.raises(ValueError, match="task_space must be a positional space"):
+        learn_skill(demonstrations, task_space="L1.angle@L2")
+    with pytest.raises(ValueError, match="demonstration 1 must be a Demonstration, got ndarray"):
+        learn_skill([demonstrations[0], np.zeros((100, 3))])
+    good = demonstrations[0]
+    with pytest.raises(ValueError, match=r"flat: L1.positions must have shape \(\d+, 3\), got \(\d+, 2\)"):
+        Demonstration(good.times, ObjectTrack(good.l1.positions[:, :2], good.l1.rotations, good.l1.feature_points), good.l2, "flat")
+    broken = good.l2.positions.copy()
+    broken[10, 2] = np.nan
+    with pytest.raises(ValueError, match=r"lost: L2.positions contains NaN at index \(10, 2\)"):
+        Demonstration(good.times, good.l1, ObjectTrack(broken, good.l2.rotations, good.l2.feature_points), "lost")

@@ -1,0 +1,182 @@
+"""From demonstrations to a learned skill: sections 4.2 and 4.3 end to end.
+
+`learn_skill` projects every demonstration into every task space of the pool, puts
+them on a common time base of T steps by DTW (per space, onto that space's medoid
+demonstration), scores each space by eq. (8), selects the most consistent positional
+space (and, when asked, the most consistent angle space), and fits a GMM over
+(time, task-space coordinates) with the number of Gaussians chosen by BIC. The time
+axis of the model is seconds, 0 to the mean demonstration duration.
+
+`update_skill` merges one more demonstration into a learned skill without the old
+ones (the direct update of `tutelage.learning.incremental`), after warping it onto
+the skill's time base by DTW against the skill's own reproduction.
+
+All randomness (k-means seeding) comes from `numpy.random.default_rng(seed)`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from tutelage.learning.consistency import ANGLE_SCALE, POSITION_SCALE, SpaceScore, rank, score_space
+from tutelage.learning.demonstration import Demonstration
+from tutelage.learning.dtw import TimeAlignment, align_sets, resample, warp_onto
+from tutelage.learning.gmr import regress
+from tutelage.learning.incremental import direct_update
+from tutelage.learning.skill import LearnedSkill, SpaceModel
+from tutelage.learning.task_space_pool import CAMERA_AXIS, TaskSpace, project, task_space_pool
+from tutelage.learning.trajectory_learning import fit_trajectory_model, time_data
+from tutelage.learning.validation import at_least
+
+
+@dataclass(frozen=True)
+class PoolSelection:
+    """The scored pool: positional spaces and (optionally) angle spaces, each best first.
+
+    alignments: space name -> the demonstrations on the common time base (n, T, D).
+    duration: mean demonstration duration in seconds (the time base spans 0..duration).
+    """
+
+    positions: list[SpaceScore]
+    angles: list[SpaceScore]
+    alignments: dict[str, TimeAlignment]
+    duration: float
+
+    @property
+    def best(self) -> str:
+        """The most consistent positional space."""
+        return self.positions[0].name
+
+    def scores(self) -> dict[str, float]:
+        """Every space's score C, positional spaces first, each group best first."""
+        return {s.name: s.score for s in self.positions + self.angles}
+
+
+def _checked(demonstrations: Sequence[Demonstration], minimum: int, purpose: str) -> list[Demonstration]:
+    demonstrations = list(demonstrations)
+    if len(demonstrations) < minimum:
+        raise ValueError(f"{purpose} needs at least {minimum} demonstrations, got {len(demonstrations)}")
+    for k, demonstration in enumerate(demonstrations):
+        if not isinstance(demonstration, Demonstration):
+            raise ValueError(f"demonstration {k} must be a Demonstration, got {type(demonstration).__name__}")
+        demonstration.check_relative_motion()
+    return demonstrations
+
+
+def _aligned_pool(
+    demonstrations: list[Demonstration],
+    spaces: Sequence[TaskSpace],
+    time_steps: int,
+    window: int | None,
+    camera_axis: Sequence[float],
+) -> dict[str, TimeAlignment]:
+    sets = [
+        np.stack([resample(d.times, project(d, space, camera_axis), time_steps) for d in demonstrations])
+        for space in spaces
+    ]
+    return {space.name: alignment for space, alignment in zip(spaces, align_sets(sets, window))}
+
+
+def select_task_space(
+    demonstrations: Sequence[Demonstration],
+    time_steps: int = 100,
+    include_angle: bool = False,
+    position_scale: float = POSITION_SCALE,
+    angle_scale: float = ANGLE_SCALE,
+    window: int | None = None,
+    camera_axis: Sequence[float] = CAMERA_AXIS,
+) -> PoolSelection:
+    """Score the whole pool by eq. (8) after DTW alignment; needs at least 2 demonstrations."""
+    demonstrations = _checked(demonstrations, 2, "task-space selection")
+    spaces = task_space_pool(include_angle)
+    alignments = _aligned_pool(demonstrations, spaces, at_least("time_steps", time_steps, 2), window, camera_axis)
+    positions = [score_space(s.name, alignments[s.name].trajectories, position_scale) for s in spaces if not s.is_angle]
+    angles = [score_space(s.name, alignments[s.name].trajectories, angle_scale) for s in spaces if s.is_angle]
+    duration = float(np.mean([d.duration for d in demonstrations]))
+    return PoolSelection(rank(positions), rank(angles), alignments, duration)
+
+
+def _space_model(space: str, aligned: np.ndarray, duration: float, rng: np.random.Generator, max_components: int) -> SpaceModel:
+    model = fit_trajectory_model(aligned, duration, rng, max_components).result.model
+    return SpaceModel(space, model, model.weights * aligned.shape[0] * aligned.shape[1])
+
+
+def learn_skill(
+    demonstrations: Sequence[Demonstration],
+    name: str = "skill",
+    time_steps: int = 100,
+    task_space: str | None = None,
+    include_angle: bool = False,
+    max_components: int = 8,
+    seed: int = 0,
+    window: int | None = None,
+    position_scale: float = POSITION_SCALE,
+    angle_scale: float = ANGLE_SCALE,
+    camera_axis: Sequence[float] = CAMERA_AXIS,
+) -> LearnedSkill:
+    """Learn a skill from demonstrations of one task, each a `Demonstration` of L1 and L2.
+
+    With `task_space` None the space is selected by consistency (at least 2
+    demonstrations); naming a space skips the selection (and the pool scores) and
+    works from a single demonstration. With `include_angle` the best angle space is
+    modelled too. K is chosen by BIC among 1..max_components.
+    """
+    rng = np.random.default_rng(seed)
+    if task_space is None:
+        selection = select_task_space(
+            demonstrations, time_steps, include_angle, position_scale, angle_scale, window, camera_axis
+        )
+        demonstrations = list(demonstrations)
+        chosen = [selection.best] + ([selection.angles[0].name] if include_angle else [])
+        alignments, duration, scores = selection.alignments, selection.duration, selection.scores()
+    else:
+        demonstrations = _checked(demonstrations, 1, "learning a skill")
+        space = TaskSpace.parse(task_space)
+        if space.is_angle:
+            raise ValueError(f"task_space must be a positional space, got {task_space!r}")
+        chosen = [task_space]
+        alignments = _aligned_pool(demonstrations, [space], at_least("time_steps", time_steps, 2), window, camera_axis)
+        duration, scores = float(np.mean([d.duration for d in demonstrations])), {}
+    models = [_space_model(s, alignments[s].trajectories, duration, rng, max_components) for s in chosen]
+    return LearnedSkill(
+        name=name,
+        position=models[0],
+        time_steps=time_steps,
+        duration=duration,
+        demonstrations=tuple(d.label for d in demonstrations),
+        pool_scores=scores,
+        orientation=models[1] if len(models) > 1 else None,
+    )
+
+
+def _updated(model: SpaceModel, skill: LearnedSkill, demonstration: Demonstration, window: int | None, camera_axis: Sequence[float]) -> SpaceModel:
+    trajectory = resample(demonstration.times, project(demonstration, TaskSpace.parse(model.task_space), camera_axis), skill.time_steps)
+    reference = regress(model.gmm, skill.times()).means
+    warped = warp_onto(trajectory, reference, window)
+    gmm, sums = direct_update(model.gmm, model.responsibility_sums, time_data(warped[None], skill.duration))
+    return SpaceModel(model.task_space, gmm, sums)
+
+
+def update_skill(
+    skill: LearnedSkill,
+    demonstration: Demonstration,
+    window: int | None = None,
+    camera_axis: Sequence[float] = CAMERA_AXIS,
+) -> LearnedSkill:
+    """Merge one more demonstration into `skill` without its old data (incremental learning).
+
+    The task space, time base and pool scores stay those of the skill.
+    """
+    _checked([demonstration], 1, "updating a skill")
+    return LearnedSkill(
+        name=skill.name,
+        position=_updated(skill.position, skill, demonstration, window, camera_axis),
+        time_steps=skill.time_steps,
+        duration=skill.duration,
+        demonstrations=skill.demonstrations + (demonstration.label,),
+        pool_scores=skill.pool_scores,
+        orientation=None if skill.orientation is None else _updated(skill.orientation, skill, demonstration, window, camera_axis),
+    )
