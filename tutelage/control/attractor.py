@@ -1,0 +1,63 @@
+"""Linear attractor dynamics on task coordinates (paper Sect. 5.2).
+
+Each active task gets a reference x_r that follows the critically damped linear system
+
+    x_r'' = w^2 (x* - x_r) - 2 w x_r'
+
+towards the task's target x*, with its speed bounded. The reference starts at the
+task's current value with zero speed, so every movement starts and ends smoothly; the
+IK tracks the reference. A new target simply re-aims the same attractor, which is what
+makes consecutive targets blend into one movement.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from tutelage.control.tasks import Task
+
+
+class Attractor:
+    """A critically damped attractor driving a task's reference towards its target.
+
+    Args:
+        task: the task whose coordinates it moves in (for angle wrapping).
+        start: the reference's initial value, shape (task.dim,).
+        target: x*, shape (task.dim,).
+        omega: natural frequency w [1/s]; the reference settles in about 5 / w seconds.
+        max_speed: bound on |x_r'| (Euclidean, in task units per second).
+    """
+
+    def __init__(
+        self,
+        task: Task,
+        start: np.ndarray,
+        target: np.ndarray,
+        omega: float = 4.0,
+        max_speed: float = 0.25,
+    ) -> None:
+        self.task = task
+        self.reference = np.array(start, dtype=float)
+        self.velocity = np.zeros(task.dim)
+        self.target = np.array(target, dtype=float)
+        self.omega = omega
+        self.max_speed = max_speed
+
+    def step(self, dt: float) -> np.ndarray:
+        """Advance the reference by `dt` [s] and return it, shape (dim,)."""
+        error = self.task.difference(self.target, self.reference)
+        acceleration = self.omega**2 * error - 2.0 * self.omega * self.velocity
+        self.velocity = self.velocity + dt * acceleration
+        speed = np.linalg.norm(self.velocity)
+        if speed > self.max_speed:
+            self.velocity *= self.max_speed / speed
+        self.reference = self.reference + dt * self.velocity
+        return self.reference
+
+    def remaining(self) -> float:
+        """|x* - x_r|: how far the reference still has to go."""
+        return float(np.linalg.norm(self.task.difference(self.target, self.reference)))
+
+    def settled(self, tolerance: float) -> bool:
+        """Whether the reference has reached the target and come to rest."""
+        return self.remaining() < tolerance and float(np.linalg.norm(self.velocity)) < 2.0 * self.omega * tolerance

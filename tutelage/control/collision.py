@@ -1,0 +1,300 @@
+"""Collision avoidance as a null-space cost: distances between the robot's links, the
+table, the objects and the two arms, computed with coal.
+
+Every shape hangs from a frame of the kinematic tree: robot links use the collision
+geometry Pinocchio reads from the robot's model file, objects use their description's
+convex proxy, the static elements (the table) their part. A pair closer than the
+activation distance d_a adds
+
+    H = 1/2 sum (d_a - d)^2 / d_a,   dH/dq = -sum (d_a - d) / d_a * n^T (J_pa - J_pb),
+
+with p_a, p_b the closest points and n the unit vector from p_b to p_a. The controller
+projects -dH/dq into the null space of its tasks (eq. 13), so avoidance never disturbs
+the task itself.
+
+Broad phase: every shape is bounded by a capsule (a segment and a radius). All pairs
+are first compared in one vectorised step, the longer shape of a pair as its capsule
+and the shorter as the sphere around its capsule (the table, a static box, as the box
+itself); coal then measures only the pairs this finds within the activation distance.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import coal
+import numpy as np
+
+from tutelage.description.objects import Part
+from tutelage.memory.pom import PersistentObjectMemory
+
+
+@dataclass
+class Shape:
+    """A convex collision shape carried by a tree frame.
+
+    Attributes:
+        name: e.g. "l_forearm", "red", "table".
+        owner: what the shape belongs to: "left_shoulder", "left_arm", "left_hand",
+            the same for "right_...", "body" (other robot links), an object's name or a
+            static element's name.
+        frame: the tree frame that carries it.
+        geometry: the coal shape.
+        local: placement of the shape's origin in `frame`, shape (4, 4).
+        axis: unit axis (3,) of its bounding capsule, in the shape's own frame.
+        half_length: half length [m] of the bounding capsule's segment.
+        radius: radius [m] of the bounding capsule.
+        transform: scratch coal transform, reused at every query.
+    """
+
+    name: str
+    owner: str
+    frame: str
+    geometry: coal.ShapeBase
+    local: np.ndarray
+    axis: np.ndarray
+    half_length: float
+    radius: float
+    transform: coal.Transform3s
+
+    @property
+    def ball(self) -> float:
+        """Radius [m] of the sphere about the shape's origin that bounds its capsule."""
+        return self.half_length + self.radius
+
+
+@dataclass(frozen=True)
+class Proximity:
+    """Two shapes closer than the activation distance.
+
+    Attributes:
+        a, b: the shapes.
+        distance: signed distance [m], negative when they interpenetrate.
+        point_a, point_b: the closest points in world coordinates, shape (3,) each.
+        normal: unit vector, shape (3,), along which `distance` grows when a moves.
+    """
+
+    a: Shape
+    b: Shape
+    distance: float
+    point_a: np.ndarray
+    point_b: np.ndarray
+    normal: np.ndarray
+
+
+def coal_shape(part: Part) -> coal.ShapeBase:
+    """The coal geometry of a part, centred on the part's origin."""
+    if part.shape == "box":
+        return coal.Box(*(2.0 * np.asarray(part.size)))
+    if part.shape == "cylinder":
+        return coal.Cylinder(part.size[0], 2.0 * part.size[1])
+    if part.shape == "capsule":
+        return coal.Capsule(part.size[0], 2.0 * part.size[1])
+    return coal.Sphere(part.size[0])
+
+
+def _part_pose(part: Part) -> np.ndarray:
+    local = np.eye(4)
+    local[:3, :3] = part.rotation()
+    local[:3, 3] = part.pos
+    return local
+
+
+class CollisionAvoidance:
+    """Distances and the avoidance gradient for the robot in the POM's current scene.
+
+    Pairs that are checked: the two arms against each other; an arm's elbow, forearm
+    and hand against the torso, pedestal and head; an arm against the static elements
+    and against every object it does not hold; a held object against everything else
+    that is not its holding arm. Pairs between owners passed to `ignore` are skipped.
+
+    Args:
+        pom: the memory whose tree carries every shape.
+        activation: pairs closer than this [m] contribute to the cost.
+    """
+
+    def __init__(self, pom: PersistentObjectMemory, activation: float = 0.05) -> None:
+        self.pom = pom
+        self.activation = activation
+        self.shapes: list[Shape] = self._robot_shapes()
+        for element in pom.static.values():
+            self.shapes.append(_shape(element.name, element.name, element.name, coal_shape(element.part), np.eye(4)))
+        self._ignored: set[frozenset[str]] = set()
+        self._request = coal.DistanceRequest()
+        self._result = coal.DistanceResult()
+        self._pairs: list[tuple[Shape, Shape, coal.ComputeDistance]] = []
+        self.refresh()
+
+    # -- configuration -------------------------------------------------------------------
+
+    def ignore(self, a: str, b: str) -> None:
+        """Stop avoiding contact between owners `a` and `b` (e.g. "left_hand" and "red" to grasp it)."""
+        self._ignored.add(frozenset((a, b)))
+        self.refresh()
+
+    def unignore(self, a: str, b: str) -> None:
+        """Avoid contact between owners `a` and `b` again."""
+        self._ignored.discard(frozenset((a, b)))
+        self.refresh()
+
+    def refresh(self) -> None:
+        """Re-read the POM's objects and rebuild the pairs (after objects appear, are grasped or released)."""
+        known = {shape.owner for shape in self.shapes}
+        for name in self.pom.objects:
+            if name not in known:
+                proxy = self.pom.description(name).proxy
+                self.shapes.append(_shape(name, name, name, coal_shape(proxy), _part_pose(proxy)))
+        self._pairs = [
+            (a, b, coal.ComputeDistance(a.geometry, b.geometry))
+            for i, a in enumerate(self.shapes)
+            for b in self.shapes[i + 1 :]
+            if self._checked(a, b)
+        ]
+        self._frames = sorted({shape.frame for shape in self.shapes})
+        frame_index = {frame: k for k, frame in enumerate(self._frames)}
+        index = {id(shape): k for k, shape in enumerate(self.shapes)}
+        self._shape_frame = np.array([frame_index[shape.frame] for shape in self.shapes])
+        # Capsule ends and centre of every shape in its carrying frame, homogeneous (n, 4).
+        ends = [shape.half_length * (shape.local[:3, :3] @ shape.axis) for shape in self.shapes]
+        origin = np.array([shape.local[:, 3] for shape in self.shapes])
+        offset = np.zeros((len(self.shapes), 4))
+        offset[:, :3] = ends
+        self._shape_origin, self._shape_offset = origin, offset
+        pair_index = np.array([(index[id(a)], index[id(b)]) for a, b, _ in self._pairs], dtype=int).reshape(-1, 2)
+        # In each pair, the shape with the longer capsule is taken as a segment, the other as a ball.
+        longer = np.array([a.half_length >= b.half_length for a, b, _ in self._pairs], dtype=bool)
+        self._segment = np.where(longer, pair_index[:, 0], pair_index[:, 1])
+        self._ball = np.where(longer, pair_index[:, 1], pair_index[:, 0])
+        self._pair_a, self._pair_b = pair_index[:, 0], pair_index[:, 1]
+        radius = np.array([shape.radius for shape in self.shapes])
+        ball = np.array([shape.ball for shape in self.shapes])
+        self._reach = radius[self._segment] + ball[self._ball] + self.activation
+        # A static box (the table) is compared as the box itself against the other's ball.
+        boxes = {name: e for name, e in self.pom.static.items() if e.part.shape == "box"}
+        box_pairs = [k for k, (a, b, _) in enumerate(self._pairs) if a.owner in boxes or b.owner in boxes]
+        self._box_pairs = np.array(box_pairs, dtype=int)
+        self._box_other = np.array(
+            [self._pair_b[k] if self._pairs[k][0].owner in boxes else self._pair_a[k] for k in box_pairs], dtype=int
+        )
+        box_of = [boxes[a.owner] if a.owner in boxes else boxes[b.owner] for a, b, _ in (self._pairs[k] for k in box_pairs)]
+        self._box_rotation = np.array([e.pose[:3, :3] for e in box_of]).reshape(-1, 3, 3)
+        self._box_origin = np.array([e.pose[:3, 3] for e in box_of]).reshape(-1, 3)
+        self._box_half = np.array([e.part.size for e in box_of]).reshape(-1, 3)
+        self._box_reach = ball[self._box_other] + self.activation if box_pairs else np.zeros(0)
+
+    # -- queries -------------------------------------------------------------------------
+
+    def candidates(self) -> np.ndarray:
+        """Indices of the pairs whose bounds are within the activation distance, shape (k,)."""
+        tree = self.pom.tree
+        frames = np.stack([tree.pose(frame) for frame in self._frames])[self._shape_frame, :3, :]
+        center = np.einsum("sij,sj->si", frames, self._shape_origin)
+        half = np.einsum("sij,sj->si", frames, self._shape_offset)
+        seg_center, seg_half = center[self._segment], half[self._segment]
+        rel = center[self._ball] - seg_center
+        along = np.einsum("ki,ki->k", rel, seg_half) / np.maximum(np.einsum("ki,ki->k", seg_half, seg_half), 1e-12)
+        closest = seg_center + np.clip(along, -1.0, 1.0)[:, None] * seg_half
+        gaps = np.linalg.norm(center[self._ball] - closest, axis=1) - self._reach
+        if len(self._box_pairs):
+            local = np.einsum("kij,ki->kj", self._box_rotation, center[self._box_other] - self._box_origin)
+            outside = np.maximum(np.abs(local) - self._box_half, 0.0)
+            gaps[self._box_pairs] = np.linalg.norm(outside, axis=1) - self._box_reach
+        self._carriers = frames
+        return np.flatnonzero(gaps < 0.0)
+
+    def proximities(self) -> list[Proximity]:
+        """All checked pairs closer than the activation distance, at the tree's current state."""
+        found = []
+        candidates = self.candidates()
+        carriers = self._carriers
+        for k in candidates:
+            a, b, compute = self._pairs[k]
+            for shape, i in ((a, self._pair_a[k]), (b, self._pair_b[k])):
+                rotation = carriers[i, :, :3] @ shape.local[:3, :3]
+                shape.transform.setRotation(rotation)
+                shape.transform.setTranslation(carriers[i] @ shape.local[:, 3])
+            self._result.clear()
+            distance = compute(a.transform, b.transform, self._request, self._result)
+            if distance < self.activation:
+                found.append(
+                    Proximity(a, b, distance, self._result.getNearestPoint1(), self._result.getNearestPoint2(),
+                              -np.asarray(self._result.normal))
+                )
+        return found
+
+    def gradient(self) -> tuple[np.ndarray, float]:
+        """dH/dq, shape (nv,), of the avoidance cost, and the smallest distance among near pairs [m]."""
+        tree = self.pom.tree
+        grad = np.zeros(tree.robot.nv)
+        closest = np.inf
+        for p in self.proximities():
+            closest = min(closest, p.distance)
+            jacobian = tree.point_jacobian(p.a.frame, p.point_a) - tree.point_jacobian(p.b.frame, p.point_b)
+            grad -= (self.activation - p.distance) / self.activation * (p.normal @ jacobian)
+        return grad, closest
+
+    # -- internals -----------------------------------------------------------------------
+
+    def _robot_shapes(self) -> list[Shape]:
+        """The robot's collision geometry from its model file, each with its owner."""
+        robot = self.pom.robot
+        owner_of_joint: dict[int, str] = {}
+        for side, hand in robot.description.hands.items():
+            joints = [robot.model.getJointId(j) for j in hand.arm_joints]
+            for k, joint in enumerate(joints):
+                part = "hand" if k == len(joints) - 1 else ("shoulder" if k < 3 else "arm")
+                owner_of_joint[joint] = f"{side}_{part}"
+        shapes = []
+        for geom in robot.geometry.geometryObjects:
+            frame = robot.model.frames[geom.parentFrame]
+            local = (frame.placement.inverse() * geom.placement).homogeneous
+            owner = owner_of_joint.get(geom.parentJoint, "body")
+            shapes.append(_shape(geom.name, owner, frame.name, geom.geometry, local))
+        return shapes
+
+    def _checked(self, a: Shape, b: Shape) -> bool:
+        """Whether the pair (a, b) is avoided (see the class docstring)."""
+        if frozenset((a.owner, b.owner)) in self._ignored:
+            return False
+        side_a, side_b = _side(a.owner), _side(b.owner)
+        if side_a is None and side_b is None:
+            robot_free = "body" in (a.owner, b.owner)
+            return not robot_free and (self._held(a.owner) is not None or self._held(b.owner) is not None)
+        if side_a is None:
+            a, b, side_a, side_b = b, a, side_b, side_a
+        if side_b is not None:
+            return side_a != side_b
+        if b.owner == "body":
+            return not a.owner.endswith("_shoulder")
+        return self._held(b.owner) != side_a
+
+    def _held(self, owner: str) -> str | None:
+        """The side holding object `owner`, or None (also for non-objects)."""
+        return self.pom.holder(owner) if owner in self.pom.objects else None
+
+
+def _shape(name: str, owner: str, frame: str, geometry: coal.ShapeBase, local: np.ndarray) -> Shape:
+    axis, half_length, radius = _capsule_bound(geometry)
+    return Shape(name, owner, frame, geometry, local, axis, half_length, radius, coal.Transform3s())
+
+
+def _side(owner: str) -> str | None:
+    """"left" or "right" for a shape of that arm, else None."""
+    for side in ("left", "right"):
+        if owner.startswith(side + "_"):
+            return side
+    return None
+
+
+def _capsule_bound(geometry: coal.ShapeBase) -> tuple[np.ndarray, float, float]:
+    """A capsule containing a coal primitive: axis (3,) in its frame, half length, radius [m]."""
+    z = np.array([0.0, 0.0, 1.0])
+    if isinstance(geometry, coal.Sphere):
+        return z, 0.0, geometry.radius
+    if isinstance(geometry, (coal.Capsule, coal.Cylinder)):
+        return z, geometry.halfLength, geometry.radius
+    if isinstance(geometry, coal.Box):
+        half = np.asarray(geometry.halfSide)
+        longest = int(np.argmax(half))
+        return np.eye(3)[longest], float(half[longest]), float(np.linalg.norm(np.delete(half, longest)))
+    raise TypeError(f"no bounding capsule for {type(geometry).__name__}")

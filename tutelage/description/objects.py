@@ -1,0 +1,367 @@
+"""Object descriptions: shape, size, colour, mass and the feature points top/center/bottom.
+
+An object is described once, here, and every part of the system reads the same
+description: the world builds MuJoCo geoms from its parts, the robot's mind builds
+collision proxies and feature-point frames from it, the viewer builds meshes from it.
+
+The object frame has its origin at the centre of the object's footprint on its bottom
+face and z along the object's up axis, so an object standing on a table at height h has
+its origin at z = h. Part sizes follow MuJoCo's conventions (half sizes).
+"""
+
+from __future__ import annotations
+
+import inspect
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+SHAPES = ("box", "cylinder", "sphere", "capsule")
+FEATURE_POINTS = ("top", "center", "bottom")
+
+
+@dataclass(frozen=True)
+class Part:
+    """One primitive shape of an object, placed in the object frame.
+
+    Attributes:
+        shape: "box", "cylinder", "sphere" or "capsule".
+        size: half sizes as MuJoCo takes them: box (hx, hy, hz); cylinder and capsule
+            (radius, half_length) along the part's z; sphere (radius,).
+        pos: part centre in the object frame [m], shape (3,).
+        quat: part orientation in the object frame, (w, x, y, z).
+    """
+
+    shape: str
+    size: tuple[float, ...]
+    pos: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    quat: tuple[float, float, float, float] = (1.0, 0.0, 0.0, 0.0)
+
+    def volume(self) -> float:
+        """Volume of the part [m^3]."""
+        if self.shape == "box":
+            return 8.0 * self.size[0] * self.size[1] * self.size[2]
+        if self.shape == "cylinder":
+            return math.pi * self.size[0] ** 2 * 2.0 * self.size[1]
+        if self.shape == "sphere":
+            return 4.0 / 3.0 * math.pi * self.size[0] ** 3
+        r, h = self.size
+        return math.pi * r**2 * 2.0 * h + 4.0 / 3.0 * math.pi * r**3
+
+    def rotation(self) -> np.ndarray:
+        """Rotation of the part in the object frame, shape (3, 3)."""
+        return quat_to_matrix(self.quat)
+
+    def corners(self) -> np.ndarray:
+        """Points whose convex hull bounds the part, in the object frame, shape (n, 3)."""
+        if self.shape == "box":
+            local = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)]) * self.size
+        elif self.shape == "sphere":
+            r = self.size[0]
+            local = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)]) * r
+        else:
+            r, h = self.size
+            h_total = h + (r if self.shape == "capsule" else 0.0)
+            local = np.array([[sx * r, sy * r, sz * h_total] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)])
+        return local @ self.rotation().T + np.asarray(self.pos)
+
+
+@dataclass(frozen=True)
+class SideGrasp:
+    """Where a hand may hold the object from the side.
+
+    Attributes:
+        height: height of the grasp point above the object's bottom [m].
+        radius: distance of the object's surface from its z axis at that height [m]; the
+            palm rests this far from the axis.
+    """
+
+    height: float
+    radius: float
+
+
+@dataclass(frozen=True)
+class ObjectDescription:
+    """A physical object as the world builds it and as the robot knows it.
+
+    Attributes:
+        name: unique name in the scene ("red", "bottle", ...).
+        kind: the catalogue entry it was made from ("cylinder", "glass", ...).
+        parts: its primitive shapes; several for hollow containers.
+        rgba: colour, shape (4,), components in [0, 1].
+        mass: total mass [kg], spread over the parts by volume.
+        feature_points: "top", "center", "bottom" -> point in the object frame, (3,).
+        grasp: the side grasp, or None if the object cannot be grasped.
+        container: True if the object is hollow and can hold poured material.
+    """
+
+    name: str
+    kind: str
+    parts: tuple[Part, ...]
+    rgba: tuple[float, float, float, float]
+    mass: float
+    feature_points: dict[str, np.ndarray]
+    grasp: SideGrasp | None
+    container: bool = False
+    _proxy: Part | None = field(default=None, repr=False)
+
+    def feature_point(self, name: str) -> np.ndarray:
+        """The feature point `name` in the object frame, shape (3,)."""
+        try:
+            return self.feature_points[name]
+        except KeyError:
+            raise KeyError(
+                f"object {self.name!r} has no feature point {name!r}; it has {sorted(self.feature_points)}"
+            ) from None
+
+    @property
+    def height(self) -> float:
+        """Height of the object's top feature point above its bottom [m]."""
+        return float(self.feature_points["top"][2] - self.feature_points["bottom"][2])
+
+    @property
+    def proxy(self) -> Part:
+        """One convex part bounding the object: a z-aligned cylinder, or the part itself.
+
+        The robot's collision avoidance and the segmentation's swept volumes use this
+        proxy; the world simulates the exact parts.
+        """
+        if self._proxy is not None:
+            return self._proxy
+        if len(self.parts) == 1:
+            return self.parts[0]
+        points = np.vstack([part.corners() for part in self.parts])
+        radius = float(np.max(np.hypot(points[:, 0], points[:, 1])))
+        z_lo, z_hi = float(points[:, 2].min()), float(points[:, 2].max())
+        return Part("cylinder", (radius, (z_hi - z_lo) / 2.0), (0.0, 0.0, (z_hi + z_lo) / 2.0))
+
+    def part_masses(self) -> list[float]:
+        """Mass of each part [kg], proportional to its volume."""
+        volumes = [part.volume() for part in self.parts]
+        total = sum(volumes)
+        return [self.mass * v / total for v in volumes]
+
+
+def quat_to_matrix(quat: tuple[float, float, float, float] | np.ndarray) -> np.ndarray:
+    """Rotation matrix, shape (3, 3), of a unit quaternion (w, x, y, z)."""
+    w, x, y, z = np.asarray(quat, dtype=float) / np.linalg.norm(quat)
+    return np.array(
+        [
+            [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+            [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+            [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
+        ]
+    )
+
+
+def _axis_angle_quat(axis: tuple[float, float, float], angle: float) -> tuple[float, float, float, float]:
+    a = np.asarray(axis, dtype=float)
+    a = a / np.linalg.norm(a)
+    s = math.sin(angle / 2.0)
+    return (math.cos(angle / 2.0), a[0] * s, a[1] * s, a[2] * s)
+
+
+def _quat_mul(a: tuple[float, ...], b: tuple[float, ...]) -> tuple[float, float, float, float]:
+    w1, x1, y1, z1 = a
+    w2, x2, y2, z2 = b
+    return (
+        w1 * w2 - x1 * x2 - y1 * y2 - z1 * z2,
+        w1 * x2 + x1 * w2 + y1 * z2 - z1 * y2,
+        w1 * y2 - x1 * z2 + y1 * w2 + z1 * x2,
+        w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2,
+    )
+
+
+def _features(top: tuple[float, float, float], center: tuple[float, float, float]) -> dict[str, np.ndarray]:
+    return {"top": np.array(top, float), "center": np.array(center, float), "bottom": np.zeros(3)}
+
+
+def ring(radius: float, z_lo: float, z_hi: float, thickness: float, segments: int = 16, tilt: float = 0.0) -> list[Part]:
+    """A closed wall of `segments` boxes around the z axis, from z_lo to z_hi.
+
+    `radius` is the wall's mid radius at mid height. A non-zero `tilt` [rad] leans every
+    segment inwards by that angle (a cone, e.g. a bottle's shoulder).
+    """
+    half_height = (z_hi - z_lo) / 2.0 / math.cos(tilt)
+    half_width = radius * math.tan(math.pi / segments) + thickness / 2.0
+    parts = []
+    for i in range(segments):
+        theta = 2.0 * math.pi * i / segments
+        yaw = _axis_angle_quat((0, 0, 1), theta)
+        quat = _quat_mul(yaw, _axis_angle_quat((0, 1, 0), -tilt))
+        pos = (radius * math.cos(theta), radius * math.sin(theta), (z_lo + z_hi) / 2.0)
+        parts.append(Part("box", (thickness / 2.0, half_width, half_height), pos, quat))
+    return parts
+
+
+def cylinder(name: str, radius: float, height: float, rgba: tuple[float, ...], mass: float = 0.2) -> ObjectDescription:
+    """A solid upright cylinder."""
+    return ObjectDescription(
+        name=name,
+        kind="cylinder",
+        parts=(Part("cylinder", (radius, height / 2.0), (0.0, 0.0, height / 2.0)),),
+        rgba=tuple(rgba),
+        mass=mass,
+        feature_points=_features((0, 0, height), (0, 0, height / 2.0)),
+        grasp=SideGrasp(height=0.6 * height, radius=radius),
+    )
+
+
+def box(name: str, size: tuple[float, float, float], rgba: tuple[float, ...], mass: float = 0.2) -> ObjectDescription:
+    """A solid box of full size (x, y, z) [m]; graspable across its narrower side."""
+    sx, sy, sz = size
+    return ObjectDescription(
+        name=name,
+        kind="box",
+        parts=(Part("box", (sx / 2.0, sy / 2.0, sz / 2.0), (0.0, 0.0, sz / 2.0)),),
+        rgba=tuple(rgba),
+        mass=mass,
+        feature_points=_features((0, 0, sz), (0, 0, sz / 2.0)),
+        grasp=SideGrasp(height=0.6 * sz, radius=min(sx, sy) / 2.0),
+    )
+
+
+def candle(name: str = "candle", radius: float = 0.014, height: float = 0.12, mass: float = 0.08) -> ObjectDescription:
+    """A thin white candle: a cylinder with a short dark wick on top."""
+    body = cylinder(name, radius, height, (0.95, 0.93, 0.85, 1.0), mass)
+    wick = Part("cylinder", (0.002, 0.006), (0.0, 0.0, height + 0.006))
+    return ObjectDescription(
+        name=name,
+        kind="candle",
+        parts=body.parts + (wick,),
+        rgba=body.rgba,
+        mass=mass,
+        feature_points=body.feature_points,
+        grasp=body.grasp,
+        _proxy=body.parts[0],
+    )
+
+
+def candle_holder(name: str = "holder", rgba: tuple[float, ...] = (0.72, 0.55, 0.2, 1.0), mass: float = 0.5) -> ObjectDescription:
+    """A candle holder whose cup sits on an arm beside its base: its top is *not* above its centre.
+
+    A heavy round base, a post at its rim and a shallow cup carried 4 cm off the base's
+    axis; `top` is the centre of the cup's floor, where a candle stands. The holder
+    has no side grasp (its base is too low for a hand): it stays on the table.
+    """
+    cup_x, cup_floor, cup_radius = 0.04, 0.075, 0.024
+    parts = [
+        Part("cylinder", (0.05, 0.008), (0.0, 0.0, 0.008)),
+        Part("cylinder", (0.008, 0.035), (cup_x, 0.0, 0.016 + 0.035)),
+        Part("cylinder", (cup_radius + 0.003, 0.004), (cup_x, 0.0, cup_floor - 0.004)),
+        *[
+            Part(p.shape, p.size, (p.pos[0] + cup_x, p.pos[1], p.pos[2]), p.quat)
+            for p in ring(cup_radius + 0.0015, cup_floor - 0.008, cup_floor + 0.012, 0.003, segments=12)
+        ],
+    ]
+    return ObjectDescription(
+        name=name,
+        kind="candle_holder",
+        parts=tuple(parts),
+        rgba=tuple(rgba),
+        mass=mass,
+        feature_points=_features((cup_x, 0.0, cup_floor), (0.0, 0.0, 0.044)),
+        grasp=None,
+    )
+
+
+def glass(name: str = "glass", radius: float = 0.035, height: float = 0.10,
+          rgba: tuple[float, ...] = (0.6, 0.8, 0.95, 1.0), mass: float = 0.15) -> ObjectDescription:
+    """A hollow open glass: a floor disc and a wall of boxes; top is the rim's centre."""
+    wall = 0.004
+    floor = Part("cylinder", (radius, wall / 2.0), (0.0, 0.0, wall / 2.0))
+    parts = (floor, *ring(radius - wall / 2.0, wall, height, wall))
+    return ObjectDescription(
+        name=name,
+        kind="glass",
+        parts=parts,
+        rgba=tuple(rgba),
+        mass=mass,
+        feature_points=_features((0, 0, height), (0, 0, height / 2.0)),
+        grasp=SideGrasp(height=height / 2.0, radius=radius),
+        container=True,
+    )
+
+
+def bottle(name: str = "bottle", radius: float = 0.033, rgba: tuple[float, ...] = (0.15, 0.55, 0.25, 1.0),
+           mass: float = 0.25) -> ObjectDescription:
+    """A hollow bottle: body, conical shoulder and open neck, all walls of boxes.
+
+    Spheres of radius up to 8 mm pass through its neck. `top` is the mouth's centre.
+    """
+    wall = 0.004
+    body_top, shoulder_top, mouth = 0.13, 0.16, 0.21
+    neck_radius = 0.014
+    slope = math.atan2(radius - neck_radius, shoulder_top - body_top)
+    parts = (
+        Part("cylinder", (radius, wall / 2.0), (0.0, 0.0, wall / 2.0)),
+        *ring(radius - wall / 2.0, wall, body_top, wall),
+        *ring((radius + neck_radius) / 2.0 - wall / 2.0, body_top, shoulder_top, wall, tilt=slope),
+        *ring(neck_radius - wall / 2.0, shoulder_top, mouth, wall, segments=10),
+    )
+    return ObjectDescription(
+        name=name,
+        kind="bottle",
+        parts=parts,
+        rgba=tuple(rgba),
+        mass=mass,
+        feature_points=_features((0, 0, mouth), (0, 0, mouth / 2.0)),
+        grasp=SideGrasp(height=0.07, radius=radius),
+        container=True,
+    )
+
+
+CATALOGUE = {
+    "cylinder": cylinder,
+    "box": box,
+    "candle": candle,
+    "candle_holder": candle_holder,
+    "glass": glass,
+    "bottle": bottle,
+}
+
+
+def object_from_dict(entry: dict[str, Any], where: str) -> ObjectDescription:
+    """Build an object from a scene-file entry such as {"kind": "cylinder", "name": "red", ...}.
+
+    Args:
+        entry: the entry's fields: "kind" (a catalogue name), "name", and the keyword
+            arguments of that catalogue function ("radius", "height", "size", "rgba",
+            "mass", ...).
+        where: where the entry came from, e.g. "scene.toml, objects[2]", named in errors.
+
+    Raises:
+        ValueError: naming `where` and the field, for an unknown kind, a missing or
+            unknown field, or a value of the wrong type or range.
+    """
+    fields = dict(entry)
+    kind = fields.pop("kind", None)
+    if kind not in CATALOGUE:
+        raise ValueError(f"{where}: field 'kind' must be one of {sorted(CATALOGUE)}, got {kind!r}")
+    if not isinstance(fields.get("name"), str) or not fields["name"]:
+        raise ValueError(f"{where}: field 'name' must be a non-empty string")
+    builder = CATALOGUE[kind]
+    parameters = inspect.signature(builder).parameters
+    for key, value in fields.items():
+        if key not in parameters:
+            raise ValueError(f"{where}: unknown field {key!r} for kind {kind!r}; expected one of {sorted(parameters)}")
+        if key == "rgba":
+            if not (isinstance(value, (list, tuple)) and len(value) == 4 and all(0 <= float(c) <= 1 for c in value)):
+                raise ValueError(f"{where}: field 'rgba' must be 4 numbers in [0, 1], got {value!r}")
+        elif key == "size":
+            if not (isinstance(value, (list, tuple)) and len(value) == 3 and all(float(c) > 0 for c in value)):
+                raise ValueError(f"{where}: field 'size' must be 3 positive lengths [m], got {value!r}")
+        elif key != "name" and not (isinstance(value, (int, float)) and value > 0):
+            raise ValueError(f"{where}: field {key!r} must be a positive number, got {value!r}")
+    missing = [
+        name for name, p in parameters.items() if p.default is inspect.Parameter.empty and name not in fields
+    ]
+    if missing:
+        raise ValueError(f"{where}: kind {kind!r} needs field(s) {missing}")
+    if "size" in fields:
+        fields["size"] = tuple(float(c) for c in fields["size"])
+    if "rgba" in fields:
+        fields["rgba"] = tuple(float(c) for c in fields["rgba"])
+    return builder(**fields)

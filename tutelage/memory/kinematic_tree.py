@@ -1,0 +1,232 @@
+"""One kinematic tree for the robot and everything it knows about.
+
+The robot's links come from Pinocchio, built from the robot's one model file. Every
+other frame (an object, a feature point of an object, a grasp target) is a rigid *node*
+with a parent (the world, a robot frame or another node) and a fixed placement in that
+parent. Re-parenting a node is an explicit operation that keeps its world pose: this is
+how a grasped object becomes part of the robot's body (the paper's body schema, Sect.
+5.4), and then any task on the object moves whatever chain carries it.
+
+Conventions: poses are homogeneous transforms, shape (4, 4), of a frame in the world;
+Jacobians are (6, nv) with the linear velocity of the frame's origin in rows 0-2 and
+the angular velocity in rows 3-5, both in world coordinates.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+
+from tutelage.description.robot import RobotDescription
+
+WORLD = "world"
+
+
+def skew(v: np.ndarray) -> np.ndarray:
+    """The cross-product matrix [v]x, shape (3, 3), of a vector v, shape (3,)."""
+    return np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])
+
+
+def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """a x b for two vectors of shape (3,) (numpy's general np.cross is ten times slower)."""
+    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
+
+
+def inverse(pose: np.ndarray) -> np.ndarray:
+    """Inverse of a rigid transform, shape (4, 4)."""
+    out = np.eye(4)
+    rt = pose[:3, :3].T
+    out[:3, :3] = rt
+    out[:3, 3] = -rt @ pose[:3, 3]
+    return out
+
+
+class RobotKinematics:
+    """The robot's Pinocchio model and collision geometry, built from its description file."""
+
+    def __init__(self, description: RobotDescription) -> None:
+        path = str(description.mjcf_path)
+        self.description = description
+        self.model = pin.buildModelFromMJCF(path)
+        self.data = self.model.createData()
+        self.geometry = pin.buildGeomFromMJCF(self.model, path, pin.GeometryType.COLLISION)
+        self.joint_names: list[str] = list(self.model.names)[1:]
+        self.nv: int = self.model.nv
+        self.lower = self.model.lowerPositionLimit.copy()
+        self.upper = self.model.upperPositionLimit.copy()
+        self._frame_ids = {f.name: i for i, f in enumerate(self.model.frames)}
+        self._joint_index = {name: i for i, name in enumerate(self.joint_names)}
+        for hand in description.hands.values():
+            self.frame_id(hand.grasp_frame)
+            self.frame_id(hand.body)
+        self.frame_id(description.head.optical_frame)
+
+    def frame_id(self, name: str) -> int:
+        """Pinocchio frame index of a named body, joint or site of the robot."""
+        try:
+            return self._frame_ids[name]
+        except KeyError:
+            raise KeyError(f"robot {self.model.name!r} has no frame {name!r}") from None
+
+    def has_frame(self, name: str) -> bool:
+        return name in self._frame_ids
+
+    def joint_index(self, name: str) -> int:
+        """Index of a joint in the configuration vector."""
+        try:
+            return self._joint_index[name]
+        except KeyError:
+            raise KeyError(f"robot {self.model.name!r} has no joint {name!r}") from None
+
+
+@dataclass
+class Node:
+    """A rigid frame of the tree that is not a robot link.
+
+    Attributes:
+        parent: WORLD, a robot frame name or another node's name.
+        local: placement in the parent frame, shape (4, 4).
+    """
+
+    parent: str
+    local: np.ndarray
+
+
+class KinematicTree:
+    """Robot links and rigid nodes in one tree; poses and Jacobians of any frame.
+
+    Call `update(q)` after the robot's configuration changes; poses and Jacobians are
+    then computed on demand and cached until the next `update` or structural change.
+    """
+
+    def __init__(self, robot: RobotKinematics) -> None:
+        self.robot = robot
+        self.nodes: dict[str, Node] = {}
+        self.q = robot.description.rest_vector(robot.joint_names)
+        self._pose_cache: dict[str, np.ndarray] = {}
+        self._jacobian_cache: dict[str, np.ndarray] = {}
+        self._zero_jacobian = np.zeros((6, robot.nv))
+        self.update(self.q)
+
+    # -- structure -----------------------------------------------------------------------
+
+    def has(self, name: str) -> bool:
+        """Whether `name` is a frame of the tree (world, robot frame or node)."""
+        return name == WORLD or name in self.nodes or self.robot.has_frame(name)
+
+    def add(self, name: str, parent: str, local: np.ndarray) -> None:
+        """Add a node `name` under `parent` at placement `local`, shape (4, 4)."""
+        if self.has(name):
+            raise ValueError(f"frame {name!r} is already in the tree")
+        self._require(parent)
+        self.nodes[name] = Node(parent, np.array(local, dtype=float))
+        self._invalidate()
+
+    def remove(self, name: str) -> None:
+        """Remove node `name` and every node below it."""
+        self._node(name)
+        for child in [n for n, node in self.nodes.items() if node.parent == name]:
+            self.remove(child)
+        del self.nodes[name]
+        self._invalidate()
+
+    def reparent(self, name: str, parent: str) -> None:
+        """Make `parent` the parent of node `name`, keeping the node's world pose."""
+        node = self._node(name)
+        self._require(parent)
+        ancestor = parent
+        while ancestor in self.nodes:
+            if ancestor == name:
+                raise ValueError(f"cannot put {name!r} under {parent!r}: {parent!r} hangs below {name!r}")
+            ancestor = self.nodes[ancestor].parent
+        world_pose = self.pose(name)
+        node.parent = parent
+        node.local = inverse(self.pose(parent)) @ world_pose
+        self._invalidate()
+
+    def set_world_pose(self, name: str, pose: np.ndarray) -> None:
+        """Place node `name` so that its world pose is `pose`, shape (4, 4); its parent stays."""
+        node = self._node(name)
+        node.local = inverse(self.pose(node.parent)) @ pose
+        self._invalidate()
+
+    def parent(self, name: str) -> str:
+        return self._node(name).parent
+
+    def root(self, name: str) -> str:
+        """The robot frame or WORLD from which the chain of `name` hangs."""
+        while name in self.nodes:
+            name = self.nodes[name].parent
+        return name
+
+    # -- kinematics ----------------------------------------------------------------------
+
+    def update(self, q: np.ndarray) -> None:
+        """Set the robot's configuration, shape (nv,), and recompute its kinematics."""
+        self.q = np.asarray(q, dtype=float)
+        model, data = self.robot.model, self.robot.data
+        pin.computeJointJacobians(model, data, self.q)
+        pin.updateFramePlacements(model, data)
+        self._invalidate()
+
+    def pose(self, name: str) -> np.ndarray:
+        """World pose of frame `name`, shape (4, 4)."""
+        cached = self._pose_cache.get(name)
+        if cached is not None:
+            return cached
+        if name == WORLD:
+            pose = np.eye(4)
+        elif name in self.nodes:
+            node = self.nodes[name]
+            pose = self.pose(node.parent) @ node.local
+        else:
+            pose = self.robot.data.oMf[self.robot.frame_id(name)].homogeneous
+        self._pose_cache[name] = pose
+        return pose
+
+    def position(self, name: str) -> np.ndarray:
+        """World position of frame `name`'s origin, shape (3,)."""
+        return self.pose(name)[:3, 3]
+
+    def jacobian(self, name: str) -> np.ndarray:
+        """Jacobian of frame `name`, shape (6, nv): origin velocity and angular velocity in world."""
+        cached = self._jacobian_cache.get(name)
+        if cached is not None:
+            return cached
+        root = self.root(name)
+        if root == WORLD:
+            jac = self._zero_jacobian
+        elif root == name:
+            jac = pin.getFrameJacobian(
+                self.robot.model, self.robot.data, self.robot.frame_id(name), pin.LOCAL_WORLD_ALIGNED
+            )
+        else:
+            jac = self.jacobian(root).copy()
+            jac[:3] -= skew(self.position(name) - self.position(root)) @ jac[3:]
+        self._jacobian_cache[name] = jac
+        return jac
+
+    def point_jacobian(self, name: str, point: np.ndarray) -> np.ndarray:
+        """Translational Jacobian, shape (3, nv), of a world point (3,) rigidly moving with frame `name`."""
+        jac = self.jacobian(name)
+        return jac[:3] - skew(point - self.position(name)) @ jac[3:]
+
+    # -- internals -----------------------------------------------------------------------
+
+    def _invalidate(self) -> None:
+        self._pose_cache.clear()
+        self._jacobian_cache.clear()
+
+    def _node(self, name: str) -> Node:
+        try:
+            return self.nodes[name]
+        except KeyError:
+            if self.robot.has_frame(name) or name == WORLD:
+                raise ValueError(f"{name!r} is a fixed frame of the robot or world, not a movable node") from None
+            raise KeyError(f"no frame {name!r} in the tree") from None
+
+    def _require(self, name: str) -> None:
+        if not self.has(name):
+            raise KeyError(f"no frame {name!r} in the tree")

@@ -1,0 +1,178 @@
+"""Scene descriptions: a table and the objects standing on it, placed by a seed.
+
+A scene is data. `scene_from_dict` reads it from a scenario file's tables (the format is
+documented in the README); `stacking_scene` and friends build the built-in ones. Every
+object stands upright on the table at a position drawn from its region with the seed,
+so the same seed always gives the same scene.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from tutelage.description.objects import ObjectDescription, cylinder, object_from_dict
+
+
+@dataclass(frozen=True)
+class Table:
+    """A fixed table: top centre (x, y) [m], full size (x, y) [m] and top height [m]."""
+
+    center: tuple[float, float] = (0.62, 0.0)
+    size: tuple[float, float] = (0.75, 1.3)
+    height: float = 0.72
+
+
+@dataclass(frozen=True)
+class Region:
+    """An axis-aligned rectangle on the table top [m] from which a position is drawn."""
+
+    x: tuple[float, float]
+    y: tuple[float, float]
+
+    def sample(self, rng: np.random.Generator) -> tuple[float, float]:
+        return float(rng.uniform(*self.x)), float(rng.uniform(*self.y))
+
+
+@dataclass(frozen=True)
+class Placement:
+    """Where an object stands: table position (x, y) [m] and yaw about z [rad]."""
+
+    x: float
+    y: float
+    yaw: float = 0.0
+
+
+@dataclass(frozen=True)
+class SceneDescription:
+    """A table with objects on it.
+
+    Attributes:
+        table: the table.
+        objects: the objects by name.
+        placements: where each object (by name) stands at the start.
+        seed: the seed the placements were drawn with.
+    """
+
+    table: Table
+    objects: dict[str, ObjectDescription]
+    placements: dict[str, Placement]
+    seed: int
+
+    def object(self, name: str) -> ObjectDescription:
+        try:
+            return self.objects[name]
+        except KeyError:
+            raise KeyError(f"scene has no object {name!r}; objects are {sorted(self.objects)}") from None
+
+
+RED = (0.85, 0.1, 0.1, 1.0)
+GREEN = (0.1, 0.7, 0.2, 1.0)
+BLUE = (0.15, 0.3, 0.85, 1.0)
+YELLOW = (0.9, 0.8, 0.1, 1.0)
+
+
+def place(
+    objects: list[ObjectDescription],
+    regions: dict[str, Region],
+    seed: int,
+    table: Table = Table(),
+    min_gap: float = 0.05,
+    tries: int = 200,
+) -> SceneDescription:
+    """Draw a placement for every object from its region, keeping them `min_gap` apart.
+
+    Raises:
+        ValueError: if an object has no region, or no collision-free draw was found.
+    """
+    rng = np.random.default_rng(seed)
+    placements: dict[str, Placement] = {}
+    footprints = {obj.name: _footprint(obj) for obj in objects}
+    for obj in objects:
+        if obj.name not in regions:
+            raise ValueError(f"object {obj.name!r} has no placement region")
+        for _ in range(tries):
+            x, y = regions[obj.name].sample(rng)
+            if all(
+                np.hypot(x - p.x, y - p.y) > footprints[obj.name] + footprints[other] + min_gap
+                for other, p in placements.items()
+            ):
+                placements[obj.name] = Placement(x, y, float(rng.uniform(-np.pi, np.pi)))
+                break
+        else:
+            raise ValueError(f"could not place {obj.name!r} in its region clear of the others (seed {seed})")
+    return SceneDescription(table, {o.name: o for o in objects}, placements, seed)
+
+
+def _footprint(obj: ObjectDescription) -> float:
+    """Radius [m] of the circle on the table that the object covers."""
+    proxy = obj.proxy
+    return proxy.size[0] if proxy.shape != "box" else float(np.hypot(*proxy.size[:2]))
+
+
+def stacking_scene(seed: int) -> SceneDescription:
+    """The stacking scene: a red cylinder on the robot's left, a taller green one on its right."""
+    red = cylinder("red", radius=0.028, height=0.08, rgba=RED, mass=0.15)
+    green = cylinder("green", radius=0.032, height=0.10, rgba=GREEN, mass=0.25)
+    regions = {
+        "red": Region(x=(0.36, 0.46), y=(0.14, 0.26)),
+        "green": Region(x=(0.38, 0.48), y=(-0.20, -0.08)),
+    }
+    return place([red, green], regions, seed)
+
+
+def scene_from_dict(data: dict[str, Any], seed: int, where: str) -> SceneDescription:
+    """Read a scene from a scenario file's tables.
+
+    Expected layout (TOML shown)::
+
+        [table]                 # optional; defaults as in `Table`
+        center = [0.62, 0.0]
+        size = [0.75, 1.3]
+        height = 0.72
+
+        [[objects]]
+        kind = "cylinder"       # a catalogue entry
+        name = "red"
+        radius = 0.028
+        height = 0.08
+        rgba = [0.85, 0.1, 0.1, 1.0]
+        at = [0.4, 0.2]         # either a fixed table position [x, y] ...
+        # region = [[0.36, 0.46], [0.14, 0.26]]   # ... or a region [[x0, x1], [y0, y1]]
+
+    Raises:
+        ValueError: naming `where`, the entry and the field that is wrong.
+    """
+    table_fields = dict(data.get("table", {}))
+    unknown = set(table_fields) - {"center", "size", "height"}
+    if unknown:
+        raise ValueError(f"{where}: [table] has unknown field(s) {sorted(unknown)}; expected center, size, height")
+    table = Table(**{k: tuple(v) if isinstance(v, list) else v for k, v in table_fields.items()})
+    entries = data.get("objects")
+    if not isinstance(entries, list) or not entries:
+        raise ValueError(f"{where}: expected at least one [[objects]] entry")
+    objects, regions = [], {}
+    for i, entry in enumerate(entries):
+        at = f"{where}, objects[{i}]"
+        if not isinstance(entry, dict):
+            raise ValueError(f"{at}: expected a table of fields")
+        fields = dict(entry)
+        position, region = fields.pop("at", None), fields.pop("region", None)
+        obj = object_from_dict(fields, at)
+        if obj.name in regions:
+            raise ValueError(f"{at}: field 'name': {obj.name!r} is used twice")
+        if (position is None) == (region is None):
+            raise ValueError(f"{at}: give exactly one of 'at' = [x, y] or 'region' = [[x0, x1], [y0, y1]]")
+        try:
+            if position is not None:
+                x, y = (float(c) for c in position)
+                regions[obj.name] = Region((x, x), (y, y))
+            else:
+                (x0, x1), (y0, y1) = region
+                regions[obj.name] = Region((float(x0), float(x1)), (float(y0), float(y1)))
+        except (TypeError, ValueError):
+            raise ValueError(f"{at}: field {'at' if position is not None else 'region'} is malformed") from None
+        objects.append(obj)
+    return place(objects, regions, seed, table)

@@ -1,0 +1,315 @@
+"""The simulated world: MuJoCo physics of the robot, the table and the objects.
+
+The robot's model file is loaded as it is and the scene is composed around it with
+`mujoco.MjSpec`: a floor, lights, the table, every object as a free body built from its
+parts, and for every (hand, graspable object) pair an inactive weld constraint that a
+successful grasp switches on.
+
+This is ground truth. The robot's mind never reads it: sensors in `perception` do, and
+the success checks do.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from tutelage.description.objects import ObjectDescription
+from tutelage.description.robot import HandDescription, RobotDescription
+from tutelage.scenarios.scene import SceneDescription
+
+_GEOM_TYPES = {
+    "box": mujoco.mjtGeom.mjGEOM_BOX,
+    "cylinder": mujoco.mjtGeom.mjGEOM_CYLINDER,
+    "sphere": mujoco.mjtGeom.mjGEOM_SPHERE,
+    "capsule": mujoco.mjtGeom.mjGEOM_CAPSULE,
+}
+
+
+@dataclass(frozen=True)
+class GraspTolerance:
+    """How far the hand's grasp frame may be from an object's grasp pose for the hand to close.
+
+    Attributes:
+        radial: |distance of the grasp frame from the object axis - (radius + clearance)| [m].
+        height: |height of the grasp frame above the object bottom - grasp height| [m].
+        axis_angle: angle [rad] between the grasp axis and the object's axis (either sign).
+        normal_angle: angle [rad] between the palm normal and the horizontal direction
+            from the grasp frame to the object's axis.
+    """
+
+    radial: float = 0.012
+    height: float = 0.02
+    axis_angle: float = math.radians(20.0)
+    normal_angle: float = math.radians(25.0)
+
+
+@dataclass(frozen=True)
+class Pose:
+    """A rigid pose in the world frame: rotation (3, 3) and position (3,) [m]."""
+
+    rotation: np.ndarray
+    position: np.ndarray
+
+    def matrix(self) -> np.ndarray:
+        """The homogeneous transform, shape (4, 4)."""
+        t = np.eye(4)
+        t[:3, :3], t[:3, 3] = self.rotation, self.position
+        return t
+
+
+class World:
+    """The MuJoCo world of one scenario run.
+
+    Args:
+        robot: the robot's description (its model file and named frames).
+        scene: the table and the objects with their starting placements.
+        timestep: physics step [s].
+        control_period: how long one `step` advances the simulation [s].
+        tolerance: when a closing hand takes hold of an object.
+    """
+
+    def __init__(
+        self,
+        robot: RobotDescription,
+        scene: SceneDescription,
+        timestep: float = 0.002,
+        control_period: float = 0.01,
+        tolerance: GraspTolerance = GraspTolerance(),
+    ) -> None:
+        self.robot = robot
+        self.scene = scene
+        self.tolerance = tolerance
+        self.spec = _compose(robot, scene, timestep)
+        self.model = self.spec.compile()
+        self.data = mujoco.MjData(self.model)
+        self.substeps = max(1, round(control_period / timestep))
+        m = self.model
+        self.joint_names = [m.joint(i).name for i in range(m.njnt) if m.jnt_type[i] == mujoco.mjtJoint.mjJNT_HINGE]
+        self._qpos_index = np.array([m.joint(n).qposadr[0] for n in self.joint_names])
+        self._qvel_index = np.array([m.joint(n).dofadr[0] for n in self.joint_names])
+        actuator_joint = {m.actuator(i).trnid[0]: i for i in range(m.nu)}
+        self._ctrl_index = np.array([actuator_joint[m.joint(n).id] for n in self.joint_names])
+        self._body = {name: m.body(name).id for name in scene.objects}
+        self._held: dict[str, str | None] = {side: None for side in robot.hands}
+        rest = robot.rest_vector(self.joint_names)
+        self.data.qpos[self._qpos_index] = rest
+        self.data.ctrl[self._ctrl_index] = rest
+        mujoco.mj_forward(m, self.data)
+
+    # -- time and stepping ---------------------------------------------------------------
+
+    @property
+    def time(self) -> float:
+        """Simulated time [s]."""
+        return float(self.data.time)
+
+    def step(self, joint_targets: np.ndarray | None = None) -> None:
+        """Advance one control period, the robot's position servos tracking `joint_targets`.
+
+        Args:
+            joint_targets: target angles [rad], shape (n,), ordered like `joint_names`;
+                None keeps the previous targets.
+        """
+        if joint_targets is not None:
+            self.data.ctrl[self._ctrl_index] = joint_targets
+        mujoco.mj_step(self.model, self.data, nstep=self.substeps)
+
+    # -- ground truth, for sensors and success checks ------------------------------------
+
+    def joint_positions(self) -> np.ndarray:
+        """Robot joint angles [rad], shape (n,), ordered like `joint_names`."""
+        return self.data.qpos[self._qpos_index].copy()
+
+    def joint_velocities(self) -> np.ndarray:
+        """Robot joint speeds [rad/s], shape (n,)."""
+        return self.data.qvel[self._qvel_index].copy()
+
+    def object_pose(self, name: str) -> Pose:
+        """World pose of an object's frame (bottom centre, z up)."""
+        body = self._body_id(name)
+        return Pose(self.data.xmat[body].reshape(3, 3).copy(), self.data.xpos[body].copy())
+
+    def object_velocity(self, name: str) -> np.ndarray:
+        """Linear and angular velocity of an object in the world frame, shape (6,)."""
+        body = self._body_id(name)
+        v = np.zeros(6)
+        mujoco.mj_objectVelocity(self.model, self.data, mujoco.mjtObj.mjOBJ_BODY, body, v, 0)
+        return np.concatenate([v[3:], v[:3]])
+
+    def site_pose(self, site: str) -> Pose:
+        """World pose of a site of the robot (e.g. a grasp frame)."""
+        s = self.model.site(site).id
+        return Pose(self.data.site_xmat[s].reshape(3, 3).copy(), self.data.site_xpos[s].copy())
+
+    def feature_point(self, name: str, feature: str) -> np.ndarray:
+        """World position of an object's feature point, shape (3,)."""
+        pose = self.object_pose(name)
+        return pose.rotation @ self.scene.object(name).feature_point(feature) + pose.position
+
+    def in_contact(self, a: str, b: str) -> bool:
+        """Whether any geom of body `a` touches any geom of body `b` (objects or "table")."""
+        ids = {self.model.body(a).id, self.model.body(b).id}
+        for contact in self.data.contact[: self.data.ncon]:
+            bodies = {self.model.geom_bodyid[contact.geom1], self.model.geom_bodyid[contact.geom2]}
+            if bodies == ids:
+                return True
+        return False
+
+    def held_object(self, side: str) -> str | None:
+        """The object the hand on `side` holds, or None."""
+        return self._held[self._hand(side).side]
+
+    # -- the robot's hands ---------------------------------------------------------------
+
+    def close_hand(self, side: str) -> str | None:
+        """Close the hand on `side`; it takes hold of an object only if it is in grasp pose.
+
+        The hand holds the one graspable object whose grasp pose (see `GraspTolerance`)
+        its grasp frame is within tolerance of, by switching on the weld constraint
+        between them at their current relative pose. Returns that object's name, or None
+        if no object is in reach of the closing hand.
+        """
+        hand = self._hand(side)
+        if self._held[side] is not None:
+            return self._held[side]
+        taken = {held for held in self._held.values() if held is not None}
+        candidates = [
+            name
+            for name, obj in self.scene.objects.items()
+            if obj.grasp is not None and name not in taken and self.grasp_error(hand, name) is not None
+        ]
+        if not candidates:
+            return None
+        name = min(candidates, key=lambda n: self.grasp_error(hand, n))
+        self._switch_weld(hand, name, on=True)
+        self._held[side] = name
+        return name
+
+    def open_hand(self, side: str) -> str | None:
+        """Open the hand on `side`, letting go of what it holds; returns that object or None."""
+        hand = self._hand(side)
+        name = self._held[side]
+        if name is not None:
+            self._switch_weld(hand, name, on=False)
+            self._held[side] = None
+        return name
+
+    def grasp_error(self, hand: HandDescription, name: str) -> float | None:
+        """A scalar distance of `hand` from grasping `name`, or None if out of tolerance."""
+        obj = self.scene.object(name)
+        grasp = self._grasp_frame_in_object(hand, name)
+        if obj.grasp is None:
+            return None
+        rotation, p = grasp
+        radial = math.hypot(p[0], p[1])
+        radial_error = abs(radial - (obj.grasp.radius + hand.palm_clearance))
+        height_error = abs(p[2] - obj.grasp.height)
+        axis_angle = math.acos(min(1.0, abs(rotation[2, 1])))
+        to_axis = -np.array([p[0], p[1], 0.0]) / max(radial, 1e-9)
+        normal_angle = math.acos(float(np.clip(rotation[:, 2] @ to_axis, -1.0, 1.0)))
+        tol = self.tolerance
+        if (
+            radial_error > tol.radial
+            or height_error > tol.height
+            or axis_angle > tol.axis_angle
+            or normal_angle > tol.normal_angle
+        ):
+            return None
+        return radial_error + height_error + 0.05 * (axis_angle + normal_angle)
+
+    def _grasp_frame_in_object(self, hand: HandDescription, name: str) -> tuple[np.ndarray, np.ndarray]:
+        """Grasp frame of `hand` in the frame of object `name`: rotation (3, 3), position (3,)."""
+        obj = self.object_pose(name)
+        site = self.site_pose(hand.grasp_frame)
+        return obj.rotation.T @ site.rotation, obj.rotation.T @ (site.position - obj.position)
+
+    def _switch_weld(self, hand: HandDescription, name: str, on: bool) -> None:
+        eq = self.model.equality(_weld_name(hand, name)).id
+        if on:
+            hand_body = self.model.body(hand.body).id
+            obj_body = self._body_id(name)
+            r1 = self.data.xmat[hand_body].reshape(3, 3)
+            r2 = self.data.xmat[obj_body].reshape(3, 3)
+            relpos = r1.T @ (self.data.xpos[obj_body] - self.data.xpos[hand_body])
+            relquat = np.zeros(4)
+            mujoco.mju_mat2Quat(relquat, (r1.T @ r2).ravel())
+            # eq_data of a weld: anchor (3), relative pose of body2 in body1 (3 + 4), torque scale.
+            self.model.eq_data[eq, 0:3] = 0.0
+            self.model.eq_data[eq, 3:6] = relpos
+            self.model.eq_data[eq, 6:10] = relquat
+            self.model.eq_data[eq, 10] = 1.0
+        self.data.eq_active[eq] = 1 if on else 0
+
+    def _hand(self, side: str) -> HandDescription:
+        return self.robot.hand(side)
+
+    def _body_id(self, name: str) -> int:
+        try:
+            return self._body[name]
+        except KeyError:
+            raise KeyError(f"world has no object {name!r}; objects are {sorted(self._body)}") from None
+
+
+def _weld_name(hand: HandDescription, name: str) -> str:
+    return f"grasp:{hand.side}:{name}"
+
+
+def _compose(robot: RobotDescription, scene: SceneDescription, timestep: float) -> mujoco.MjSpec:
+    """The robot's model file with floor, lights, table, objects and grasp welds around it."""
+    spec = mujoco.MjSpec.from_file(str(robot.mjcf_path))
+    spec.option.timestep = timestep
+    spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
+    spec.option.impratio = 10.0
+    spec.option.cone = mujoco.mjtCone.mjCONE_ELLIPTIC
+    spec.visual.headlight.ambient = [0.35, 0.35, 0.35]
+    spec.visual.quality.shadowsize = 0
+    world = spec.worldbody
+    world.add_geom(name="floor", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[3, 3, 0.1], rgba=[0.42, 0.44, 0.47, 1])
+    world.add_light(name="key", pos=[0.6, 0.5, 2.6], dir=[0, -0.2, -1], diffuse=[0.7, 0.7, 0.7], castshadow=False)
+    world.add_light(name="fill", pos=[1.6, -0.8, 2.2], dir=[-0.5, 0.3, -1], diffuse=[0.3, 0.3, 0.3], castshadow=False)
+    table = scene.table
+    body = world.add_body(name="table", pos=[table.center[0], table.center[1], table.height / 2.0])
+    body.add_geom(
+        name="table",
+        type=mujoco.mjtGeom.mjGEOM_BOX,
+        size=[table.size[0] / 2.0, table.size[1] / 2.0, table.height / 2.0],
+        rgba=[0.62, 0.48, 0.34, 1],
+        friction=[0.8, 0.01, 0.001],
+    )
+    for name, obj in scene.objects.items():
+        placement = scene.placements[name]
+        _add_object(world, obj, (placement.x, placement.y, table.height), placement.yaw)
+    for hand in robot.hands.values():
+        for name, obj in scene.objects.items():
+            if obj.grasp is not None:
+                spec.add_equality(
+                    name=_weld_name(hand, name),
+                    type=mujoco.mjtEq.mjEQ_WELD,
+                    objtype=mujoco.mjtObj.mjOBJ_BODY,
+                    name1=hand.body,
+                    name2=name,
+                    active=False,
+                )
+    return spec
+
+
+def _add_object(world: mujoco.MjsBody, obj: ObjectDescription, position: tuple[float, float, float], yaw: float) -> None:
+    body = world.add_body(name=obj.name, pos=list(position), quat=[math.cos(yaw / 2), 0, 0, math.sin(yaw / 2)])
+    body.add_freejoint(name=f"{obj.name}:free")
+    for i, (part, mass) in enumerate(zip(obj.parts, obj.part_masses())):
+        size = list(part.size) + [0.0] * (3 - len(part.size))
+        body.add_geom(
+            name=f"{obj.name}:{i}",
+            type=_GEOM_TYPES[part.shape],
+            size=size,
+            pos=list(part.pos),
+            quat=list(part.quat),
+            mass=mass,
+            rgba=list(obj.rgba),
+            friction=[0.9, 0.01, 0.001],
+            condim=4,
+        )

@@ -1,0 +1,264 @@
+"""Scripted movement primitives: the preparatory movements the paper pre-programs.
+
+Reach to pre-grasp, grasp, lift, move one object's feature point relative to another's,
+place, release and return to rest. Targets are computed from the Persistent Object
+Memory when a primitive starts; the primitives act on the robot only through tasks,
+hand commands and body-schema changes.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from tutelage.control.tasks import Gaze, Inclination, Orientation, Position, Posture
+from tutelage.memory.kinematic_tree import WORLD, cross, inverse
+from tutelage.memory.pom import PersistentObjectMemory, feature_frame
+from tutelage.sequencing.primitive import AttractorPrimitive, Primitive, RobotContext, Status, TaskGoal
+
+UPRIGHT = np.zeros(1)
+
+
+def grasp_target_frame(obj: str, side: str) -> str:
+    """Name of the tree frame where `side`'s grasp frame must be to hold `obj`."""
+    return f"{obj}.grasp.{side}"
+
+
+def place_grasp_target(pom: PersistentObjectMemory, obj: str, side: str, approach_angle: float = math.radians(75)) -> str:
+    """Put the grasp target of `side` on `obj` into the tree (a child of the object); returns its name.
+
+    The hand comes from its own side: the approach direction (the palm normal z) is the
+    horizontal direction from the shoulder to the object, turned outwards by
+    `approach_angle`; the grasp axis y is the object's axis (up or down as the hand's
+    description says); the frame sits on the grasp point, `radius + palm_clearance` from
+    the object's axis.
+    """
+    hand = pom.robot.description.hand(side)
+    description = pom.description(obj)
+    if description.grasp is None:
+        raise ValueError(f"object {obj!r} ({description.kind}) cannot be grasped")
+    pose = pom.pose(obj)
+    up = pose[:3, 2]
+    axis_point = pose[:3, :3] @ np.array([0.0, 0.0, description.grasp.height]) + pose[:3, 3]
+    toward = axis_point - pom.pose(hand.shoulder_body)[:3, 3]
+    toward[2] = 0.0
+    toward /= np.linalg.norm(toward)
+    turn = -approach_angle if side == "left" else approach_angle
+    c, s = math.cos(turn), math.sin(turn)
+    approach = np.array([c * toward[0] - s * toward[1], s * toward[0] + c * toward[1], 0.0])
+    y = hand.grasp_axis_up * up
+    z = approach - (approach @ y) * y
+    z /= np.linalg.norm(z)
+    target = np.eye(4)
+    target[:3, :3] = np.column_stack([cross(y, z), y, z])
+    target[:3, 3] = axis_point - z * (description.grasp.radius + hand.palm_clearance)
+    name = grasp_target_frame(obj, side)
+    local = inverse(pose) @ target
+    if pom.tree.has(name):
+        pom.tree.remove(name)
+    pom.tree.add(name, obj, local)
+    return name
+
+
+def _hand_goals(ctx: RobotContext, side: str, target_frame: str, offset: np.ndarray, tolerance: float) -> list[TaskGoal]:
+    grasp = ctx.pom.robot.description.hand(side).grasp_frame
+    return [
+        TaskGoal(Position(grasp, relative_to=target_frame), offset, tolerance=tolerance, max_speed=0.3),
+        TaskGoal(Orientation(grasp, relative_to=target_frame), np.zeros(3), tolerance=0.03, max_speed=1.2),
+    ]
+
+
+class LookAt(Primitive):
+    """Point the head camera at a frame and keep it there (the gaze task stays active)."""
+
+    def __init__(self, frame: str) -> None:
+        self.frame = frame
+        self.name = f"look at {frame}"
+
+    def start(self, ctx: RobotContext) -> None:
+        camera = ctx.pom.robot.description.head.optical_frame
+        for name in [n for n in ctx.controller.active if n.startswith(f"gaze({camera}")]:
+            ctx.controller.drop(name)
+        ctx.controller.pursue(Gaze(camera, self.frame), np.zeros(2), weight=0.5, tolerance=0.05, max_speed=1.0)
+
+    def tick(self, ctx: RobotContext) -> Status:
+        return Status.DONE
+
+
+class ReachPreGrasp(AttractorPrimitive):
+    """Bring the hand to `standoff` metres in front of its grasp target on `obj`."""
+
+    def __init__(self, side: str, obj: str, standoff: float = 0.08) -> None:
+        super().__init__()
+        self.side, self.obj, self.standoff = side, obj, standoff
+        self.name = f"reach {side} hand to pre-grasp of {obj}"
+
+    def plan(self, ctx: RobotContext) -> list[list[TaskGoal]]:
+        target = place_grasp_target(ctx.pom, self.obj, self.side)
+        return [_hand_goals(ctx, self.side, target, np.array([0.0, 0.0, -self.standoff]), tolerance=0.01)]
+
+
+class Grasp(AttractorPrimitive):
+    """Move the hand onto its grasp target, close it and, if it holds the object, attach it.
+
+    The hand closes only after the servos have had `settle_time` to settle; the
+    simulated hand takes hold only within its grasp tolerance, so a bad reach fails
+    here, honestly.
+    """
+
+    settle_time = 0.3
+
+    def __init__(self, side: str, obj: str) -> None:
+        super().__init__()
+        self.side, self.obj = side, obj
+        self.name = f"grasp {obj} with {side} hand"
+        self._close_at: float | None = None
+
+    def plan(self, ctx: RobotContext) -> list[list[TaskGoal]]:
+        if ctx.collision is not None:
+            ctx.collision.ignore(f"{self.side}_hand", self.obj)
+        self._close_at = None
+        target = grasp_target_frame(self.obj, self.side)
+        if not ctx.pom.tree.has(target):
+            place_grasp_target(ctx.pom, self.obj, self.side)
+        return [_hand_goals(ctx, self.side, target, np.zeros(3), tolerance=0.003)]
+
+    def finish(self, ctx: RobotContext) -> Status:
+        self._close_at = ctx.time + self.settle_time
+        return Status.RUNNING
+
+    def tick(self, ctx: RobotContext) -> Status:
+        if self._close_at is None:
+            return super().tick(ctx)
+        if ctx.time < self._close_at:
+            return Status.RUNNING
+        ctx.hands.close(self.side)
+        held = ctx.hands.holding(self.side)
+        if held != self.obj:
+            ctx.hands.open(self.side)
+            return self.fail(ctx, f"the {self.side} hand closed on {held or 'nothing'}: not in grasp pose")
+        ctx.pom.attach(self.obj, to=self.side)
+        if ctx.collision is not None:
+            ctx.collision.refresh()
+        return super().finish(ctx)
+
+
+class CarryTo(AttractorPrimitive):
+    """Carry a held object upright so that its bottom passes through `points` (world, (3,) each)."""
+
+    def __init__(self, obj: str, points: list[np.ndarray], name: str | None = None, tolerance: float = 0.004) -> None:
+        super().__init__()
+        self.obj = obj
+        self.points = [np.asarray(p, dtype=float) for p in points]
+        self.tolerance = tolerance
+        self.name = name or f"carry {obj}"
+
+    def plan(self, ctx: RobotContext) -> list[list[TaskGoal]]:
+        bottom = Position(feature_frame(self.obj, "bottom"))
+        upright = TaskGoal(Inclination(self.obj), UPRIGHT, tolerance=0.05, max_speed=0.8)
+        last = len(self.points) - 1
+        return [
+            [TaskGoal(bottom, p, tolerance=self.tolerance if i == last else 0.01, max_speed=0.25 if i < last else 0.12), upright]
+            for i, p in enumerate(self.points)
+        ]
+
+
+class Lift(CarryTo):
+    """Lift a held object straight up by `height` metres, keeping it upright."""
+
+    def __init__(self, obj: str, height: float = 0.12) -> None:
+        super().__init__(obj, [], name=f"lift {obj}", tolerance=0.01)
+        self.height = height
+
+    def plan(self, ctx: RobotContext) -> list[list[TaskGoal]]:
+        self.points = [ctx.pom.pose(feature_frame(self.obj, "bottom"))[:3, 3] + [0.0, 0.0, self.height]]
+        return super().plan(ctx)
+
+
+def place_on_table(obj: str, xy: tuple[float, float], table_height: float, clearance: float = 0.003) -> CarryTo:
+    """Set a held object down upright with its bottom at table point (x, y), coming from above."""
+    above = np.array([*xy, table_height + 0.05])
+    down = np.array([*xy, table_height + clearance])
+    return CarryTo(obj, [above, down], name=f"place {obj} on the table", tolerance=0.003)
+
+
+class MoveFeature(AttractorPrimitive):
+    """Move feature point `feature` of `obj` through `offsets` relative to `reference`'s `ref_feature`.
+
+    The task is the relative position `obj.feature @ reference.ref_feature`; both
+    objects are kept upright. If the reference object is held too, its bottom also
+    keeps its place in the world, so the two arms move together (paper Fig. 8b).
+    """
+
+    def __init__(
+        self,
+        obj: str,
+        feature: str,
+        reference: str,
+        ref_feature: str,
+        offsets: list[np.ndarray],
+        tolerance: float = 0.003,
+    ) -> None:
+        super().__init__()
+        self.obj, self.feature, self.reference, self.ref_feature = obj, feature, reference, ref_feature
+        self.offsets = [np.asarray(o, dtype=float) for o in offsets]
+        self.tolerance = tolerance
+        self.name = f"move {obj}.{feature} to {reference}.{ref_feature}"
+
+    def plan(self, ctx: RobotContext) -> list[list[TaskGoal]]:
+        if ctx.collision is not None:
+            ctx.collision.ignore(self.obj, self.reference)
+        relation = Position(feature_frame(self.obj, self.feature), relative_to=feature_frame(self.reference, self.ref_feature))
+        keep = [TaskGoal(Inclination(self.obj), UPRIGHT, tolerance=0.05, max_speed=0.8)]
+        if ctx.pom.holder(self.reference) is not None:
+            bottom = feature_frame(self.reference, "bottom")
+            keep += [
+                TaskGoal(Inclination(self.reference), UPRIGHT, tolerance=0.05, max_speed=0.8),
+                TaskGoal(Position(bottom), ctx.pom.pose(bottom)[:3, 3], weight=0.3, tolerance=0.03),
+            ]
+        return [[TaskGoal(relation, offset, tolerance=self.tolerance, max_speed=0.2), *keep] for offset in self.offsets]
+
+
+class Release(AttractorPrimitive):
+    """Open the hand, leave the object on `onto` (world or an object), back the hand away."""
+
+    def __init__(self, side: str, onto: str = WORLD, retreat: float = 0.08) -> None:
+        super().__init__()
+        self.side, self.onto, self.retreat = side, onto, retreat
+        self.name = f"release {side} hand onto {onto}"
+        self.obj: str | None = None
+
+    def plan(self, ctx: RobotContext) -> list[list[TaskGoal]]:
+        self.obj = ctx.pom.held_by(self.side)
+        if self.obj is None:
+            raise ValueError(f"the {self.side} hand holds nothing to release")
+        ctx.hands.open(self.side)
+        ctx.pom.release(self.obj, onto=self.onto)
+        if ctx.collision is not None:
+            ctx.collision.refresh()
+        target = grasp_target_frame(self.obj, self.side)
+        return [_hand_goals(ctx, self.side, target, np.array([0.0, 0.0, -self.retreat]), tolerance=0.015)]
+
+    def finish(self, ctx: RobotContext) -> Status:
+        status = super().finish(ctx)
+        ctx.pom.tree.remove(grasp_target_frame(self.obj, self.side))
+        if ctx.collision is not None:
+            ctx.collision.unignore(f"{self.side}_hand", self.obj)
+        return status
+
+
+class ReturnToRest(AttractorPrimitive):
+    """Bring the arms on `sides` back to the rest posture."""
+
+    def __init__(self, sides: tuple[str, ...] = ("left", "right")) -> None:
+        super().__init__()
+        self.sides = sides
+        self.name = "return to rest"
+
+    def plan(self, ctx: RobotContext) -> list[list[TaskGoal]]:
+        robot = ctx.pom.robot
+        names = [j for side in self.sides for j in robot.description.hand(side).arm_joints]
+        joints = [robot.joint_index(j) for j in names]
+        posture = Posture(joints, robot.nv, name=f"rest posture {'+'.join(self.sides)}")
+        return [[TaskGoal(posture, robot.description.rest_vector(names), tolerance=0.03, max_speed=1.5)]]
