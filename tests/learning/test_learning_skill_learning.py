@@ -41,7 +41,8 @@ def test_learn_skill_returns_a_deterministic_skill_on_linked_objects():
     again = learn_skill(demonstrations, name="stacking", seed=3)
     assert np.array_equal(skill.position.gmm.covariances, again.position.gmm.covariances)
     assert skill.task_space in ("L1.bottom@L2.top", "L2.top@L1.bottom")
-    assert skill.roles == {TaskSpace.parse(skill.task_space).moved: "moved", TaskSpace.parse(skill.task_space).reference: "reference"}
+    space = TaskSpace.parse(skill.task_space)
+    assert skill.roles == {space.point_object: "point", space.frame_object: "frame"}
     assert list(skill.pool_scores)[0] == skill.task_space and len(skill.pool_scores) == 18
     assert skill.demonstrations == tuple(f"stacking-{k}" for k in range(1, 6))
     assert skill.duration == pytest.approx(np.mean([d.duration for d in demonstrations]))

@@ -35,7 +35,7 @@ def test_the_file_is_readable_json_with_format_version_and_roles(skill, tmp_path
     document = json.loads(save_skill(skill, tmp_path / "s.json").read_text())
     assert (document["format"], document["version"]) == ("tutelage.skill", 1)
     assert document["task_space"] == skill.task_space
-    assert set(document["roles"]) == {"L1", "L2"} and set(document["roles"].values()) == {"moved", "reference"}
+    assert set(document["roles"]) == {"L1", "L2"} and set(document["roles"].values()) == {"point", "frame"}
     assert len(document["position"]["covariances"]) == skill.position.gmm.n_components
     assert document["orientation"]["task_space"] in ("L1.angle@L2", "L2.angle@L1")
 

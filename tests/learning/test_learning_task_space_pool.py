@@ -81,3 +81,12 @@ def test_feature_points_must_all_be_given():
     track = ObjectTrack(np.zeros((2, 3)), np.tile(np.eye(3), (2, 1, 1)), {"top": [0, 0, 1], "center": [0, 0, 0]})
     with pytest.raises(ValueError, match=r"demo-4: L1.feature_points lacks \['bottom'\]"):
         Demonstration(np.array([0.0, 1.0]), track, track, "demo-4")
+
+
+def test_a_window_cuts_one_demonstration_out_of_a_stream():
+    stream = _random_demonstration(np.random.default_rng(2), count=100)  # times 0.00 .. 0.99 s
+    cut = stream.window(0.2, 0.5, label="segment-1")
+    assert cut.label == "segment-1" and cut.times[0] == pytest.approx(0.2) and cut.times.size == 31
+    assert np.array_equal(cut.l2.rotations, stream.l2.rotations[20:51])
+    with pytest.raises(ValueError, match=r"random: window \[0.5, 0.505\] s holds fewer than 2 samples"):
+        stream.window(0.5, 0.505)

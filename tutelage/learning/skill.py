@@ -83,9 +83,9 @@ class LearnedSkill:
 
     @property
     def roles(self) -> dict[str, str]:
-        """Linked object -> role: "moved" (its feature point follows the model) or "reference"."""
+        """Linked object -> role: "point" (its feature point is what the model describes) or "frame"."""
         space = TaskSpace.parse(self.task_space)
-        return {space.moved: "moved", space.reference: "reference"}
+        return {space.point_object: "point", space.frame_object: "frame"}
 
     def times(self) -> np.ndarray:
         """(T,) the common time base in seconds, from 0 to `duration`."""

@@ -64,44 +64,48 @@ def _track(
     return ObjectTrack(noisy_centres, noisy_rotations.as_matrix(), _cylinder(height))
 
 
+def _stacking(rng: np.random.Generator) -> tuple[np.ndarray, ObjectTrack, ObjectTrack]:
+    """One stacking demonstration: times, L1 (moved) and L2 (base)."""
+    times, u = _clock(rng, (1.6, 2.6))
+    h1, h2 = rng.uniform(0.05, 0.18), rng.uniform(0.04, 0.22)
+    base = np.array([rng.uniform(0.35, 0.55), rng.uniform(-0.15, 0.15), TABLE_HEIGHT + h2 / 2])
+    heading = rng.uniform(-0.8, 0.8)
+    start = base + rng.uniform(0.18, 0.30) * np.array([np.cos(heading), np.sin(heading), 0.0])
+    start[2] = TABLE_HEIGHT + h1 / 2
+    goal = base + np.array([*rng.normal(0.0, 0.003, 2), (h1 + h2) / 2 + rng.normal(0.0, 0.0015)])
+    s = minimum_jerk(u)[:, None]
+    lift = rng.uniform(0.06, 0.14) * 4.0 * s * (1.0 - s) * np.array([0, 0, 1])
+    yaw0, turn = rng.normal(0.0, YAW_SPREAD), rng.normal(0.0, 2 * YAW_SPREAD)
+    l1 = _track(rng, start + (goal - start) * s + lift, _about("z", yaw0 + turn * s[:, 0]), h1)
+    l2 = _track(rng, np.tile(base, (times.size, 1)), _about("z", np.full(times.size, rng.normal(0.0, YAW_SPREAD))), h2)
+    return times, l1, l2
+
+
+def _pouring(rng: np.random.Generator) -> tuple[np.ndarray, ObjectTrack, ObjectTrack]:
+    """One pouring demonstration: times, the bottle L1 and the glass L2."""
+    times, u = _clock(rng, (2.5, 4.0))
+    hb, hg = rng.uniform(0.20, 0.32), rng.uniform(0.07, 0.16)
+    glass = np.array([rng.uniform(0.35, 0.55), rng.uniform(-0.2, 0.0), TABLE_HEIGHT + hg / 2])
+    glass_top = glass + np.array([0, 0, hg / 2])
+    rest_top = glass + np.array([rng.normal(0, 0.02), rng.uniform(0.22, 0.30), 0.0])
+    rest_top[2] = TABLE_HEIGHT + hb
+    pour_top = glass_top + np.array([*rng.normal(0.0, 0.004, 2), 0.03 + rng.normal(0.0, 0.003)])
+    out, back = _phase(u, 0.0, 0.4)[:, None], _phase(u, 0.7, 1.0)[:, None]
+    tops = rest_top + (pour_top - rest_top) * out + (rest_top - pour_top) * back
+    tops[:, 2] += rng.uniform(0.03, 0.08) * np.sin(np.pi * out[:, 0]) ** 2 * (1.0 - back[:, 0])
+    tilt = rng.uniform(np.deg2rad(95), np.deg2rad(120)) * (_phase(u, 0.2, 0.45) - _phase(u, 0.65, 0.9))
+    bottle_rotation = _about("x", tilt) * _about("z", np.full(u.size, rng.normal(0.0, YAW_SPREAD)))
+    centres = tops - bottle_rotation.apply(np.array([0, 0, hb / 2]))
+    l1 = _track(rng, centres, bottle_rotation, hb)
+    l2 = _track(rng, np.tile(glass, (times.size, 1)), _about("z", np.full(u.size, rng.normal(0.0, YAW_SPREAD))), hg)
+    return times, l1, l2
+
+
 def stacking_demonstrations(count: int, rng: np.random.Generator) -> list[Demonstration]:
-    """`count` demonstrations of putting L1's bottom onto L2's top."""
-    demonstrations = []
-    for k in range(count):
-        times, u = _clock(rng, (1.6, 2.6))
-        h1, h2 = rng.uniform(0.05, 0.18), rng.uniform(0.04, 0.22)
-        base = np.array([rng.uniform(0.35, 0.55), rng.uniform(-0.15, 0.15), TABLE_HEIGHT + h2 / 2])
-        heading = rng.uniform(-0.8, 0.8)
-        start = base + rng.uniform(0.18, 0.30) * np.array([np.cos(heading), np.sin(heading), 0.0])
-        start[2] = TABLE_HEIGHT + h1 / 2
-        goal = base + np.array([*rng.normal(0.0, 0.003, 2), (h1 + h2) / 2 + rng.normal(0.0, 0.0015)])
-        s = minimum_jerk(u)[:, None]
-        lift = rng.uniform(0.06, 0.14) * 4.0 * s * (1.0 - s) * np.array([0, 0, 1])
-        yaw0, turn = rng.normal(0.0, YAW_SPREAD), rng.normal(0.0, 2 * YAW_SPREAD)
-        l1 = _track(rng, start + (goal - start) * s + lift, _about("z", yaw0 + turn * s[:, 0]), h1)
-        l2 = _track(rng, np.tile(base, (times.size, 1)), _about("z", np.full(times.size, rng.normal(0.0, YAW_SPREAD))), h2)
-        demonstrations.append(Demonstration(times, l1, l2, f"stacking-{k + 1}"))
-    return demonstrations
+    """`count` demonstrations of putting L1's bottom onto L2's top, labelled stacking-1, ..."""
+    return [Demonstration(*_stacking(rng), f"stacking-{k + 1}") for k in range(count)]
 
 
 def pouring_demonstrations(count: int, rng: np.random.Generator) -> list[Demonstration]:
-    """`count` demonstrations of pouring from the bottle L1 into the glass L2."""
-    demonstrations = []
-    for k in range(count):
-        times, u = _clock(rng, (2.5, 4.0))
-        hb, hg = rng.uniform(0.20, 0.32), rng.uniform(0.07, 0.16)
-        glass = np.array([rng.uniform(0.35, 0.55), rng.uniform(-0.2, 0.0), TABLE_HEIGHT + hg / 2])
-        glass_top = glass + np.array([0, 0, hg / 2])
-        rest_top = glass + np.array([rng.normal(0, 0.02), rng.uniform(0.22, 0.30), 0.0])
-        rest_top[2] = TABLE_HEIGHT + hb
-        pour_top = glass_top + np.array([*rng.normal(0.0, 0.004, 2), 0.03 + rng.normal(0.0, 0.003)])
-        out, back = _phase(u, 0.0, 0.4)[:, None], _phase(u, 0.7, 1.0)[:, None]
-        tops = rest_top + (pour_top - rest_top) * out + (rest_top - pour_top) * back
-        tops[:, 2] += rng.uniform(0.03, 0.08) * np.sin(np.pi * out[:, 0]) ** 2 * (1.0 - back[:, 0])
-        tilt = rng.uniform(np.deg2rad(95), np.deg2rad(120)) * (_phase(u, 0.2, 0.45) - _phase(u, 0.65, 0.9))
-        bottle_rotation = _about("x", tilt) * _about("z", np.full(u.size, rng.normal(0.0, YAW_SPREAD)))
-        centres = tops - bottle_rotation.apply(np.array([0, 0, hb / 2]))
-        l1 = _track(rng, centres, bottle_rotation, hb)
-        l2 = _track(rng, np.tile(glass, (times.size, 1)), _about("z", np.full(u.size, rng.normal(0.0, YAW_SPREAD))), hg)
-        demonstrations.append(Demonstration(times, l1, l2, f"pouring-{k + 1}"))
-    return demonstrations
+    """`count` demonstrations of pouring from the bottle L1 into the glass L2, labelled pouring-1, ..."""
+    return [Demonstration(*_pouring(rng), f"pouring-{k + 1}") for k in range(count)]

@@ -29,26 +29,26 @@ CAMERA_AXIS = (1.0, 0.0, 0.0)
 
 @dataclass(frozen=True)
 class TaskSpace:
-    """One relation of the pool: `moved`'s feature point (or angle) relative to `reference`.
+    """One relation of the pool: the feature point (or tilt) of `point_object` in a frame of `frame_object`.
 
-    `reference_feature` is None for an angle space.
+    `frame_feature` is None for an angle space.
     """
 
-    moved: str
-    moved_feature: str
-    reference: str
-    reference_feature: str | None
+    point_object: str
+    point_feature: str
+    frame_object: str
+    frame_feature: str | None
 
     def __post_init__(self) -> None:
-        if {self.moved, self.reference} != set(LINKED_OBJECTS):
+        if {self.point_object, self.frame_object} != set(LINKED_OBJECTS):
             raise ValueError(f"a task space relates {LINKED_OBJECTS[0]} and {LINKED_OBJECTS[1]}, got {self.name!r}")
-        angle = self.moved_feature == "angle" and self.reference_feature is None
-        if not angle and (self.moved_feature not in FEATURE_POINTS or self.reference_feature not in FEATURE_POINTS):
+        angle = self.point_feature == "angle" and self.frame_feature is None
+        if not angle and (self.point_feature not in FEATURE_POINTS or self.frame_feature not in FEATURE_POINTS):
             raise ValueError(f"feature points must be among {FEATURE_POINTS}, got {self.name!r}")
 
     @property
     def is_angle(self) -> bool:
-        return self.reference_feature is None
+        return self.frame_feature is None
 
     @property
     def dimension(self) -> int:
@@ -59,55 +59,56 @@ class TaskSpace:
     def name(self) -> str:
         """e.g. "L1.bottom@L2.top" or "L1.angle@L2"."""
         if self.is_angle:
-            return f"{self.moved}.angle@{self.reference}"
-        return f"{self.moved}.{self.moved_feature}@{self.reference}.{self.reference_feature}"
+            return f"{self.point_object}.angle@{self.frame_object}"
+        return f"{self.point_object}.{self.point_feature}@{self.frame_object}.{self.frame_feature}"
 
     @classmethod
     def parse(cls, name: str) -> TaskSpace:
         """The task space called `name` ("L1.bottom@L2.top", "L2.angle@L1", ...)."""
+        expected = f"task space name must look like 'L1.bottom@L2.top' or 'L1.angle@L2', got {name!r}"
         try:
-            moved, reference = name.split("@")
-            moved_object, moved_feature = moved.split(".")
-            reference_parts = reference.split(".")
+            point, frame = name.split("@")
+            point_object, point_feature = point.split(".")
         except ValueError:
-            raise ValueError(f"task space name must look like 'L1.bottom@L2.top' or 'L1.angle@L2', got {name!r}") from None
-        if moved_feature == "angle" and len(reference_parts) == 1:
-            return cls(moved_object, "angle", reference_parts[0], None)
-        if len(reference_parts) != 2:
-            raise ValueError(f"task space name must look like 'L1.bottom@L2.top' or 'L1.angle@L2', got {name!r}")
-        return cls(moved_object, moved_feature, reference_parts[0], reference_parts[1])
+            raise ValueError(expected) from None
+        frame_parts = frame.split(".")
+        if point_feature == "angle" and len(frame_parts) == 1:
+            return cls(point_object, "angle", frame_parts[0], None)
+        if len(frame_parts) != 2:
+            raise ValueError(expected)
+        return cls(point_object, point_feature, frame_parts[0], frame_parts[1])
 
 
 def task_space_pool(include_angle: bool = False) -> tuple[TaskSpace, ...]:
     """The 18 positional spaces (L1 in L2's frames first), then optionally the 2 angle spaces."""
     spaces = [
-        TaskSpace(moved, a, reference, b)
-        for moved, reference in (LINKED_OBJECTS, LINKED_OBJECTS[::-1])
+        TaskSpace(point_object, a, frame_object, b)
+        for point_object, frame_object in (LINKED_OBJECTS, LINKED_OBJECTS[::-1])
         for a in FEATURE_POINTS
         for b in FEATURE_POINTS
     ]
     if include_angle:
-        spaces += [TaskSpace(m, "angle", r, None) for m, r in (LINKED_OBJECTS, LINKED_OBJECTS[::-1])]
+        spaces += [TaskSpace(p, "angle", f, None) for p, f in (LINKED_OBJECTS, LINKED_OBJECTS[::-1])]
     return tuple(spaces)
 
 
-def _tilt_angle(moved_up: np.ndarray, reference_up: np.ndarray, axis: np.ndarray) -> np.ndarray:
-    """Signed angle (N,) about `axis` from `reference_up` to `moved_up` (N, 3), projected, unwrapped."""
-    u = moved_up - np.outer(moved_up @ axis, axis)
-    w = reference_up - np.outer(reference_up @ axis, axis)
+def _tilt_angle(point_up: np.ndarray, frame_up: np.ndarray, axis: np.ndarray) -> np.ndarray:
+    """Signed angle (N,) about `axis` from `frame_up` to `point_up` (N, 3), projected, unwrapped."""
+    u = point_up - np.outer(point_up @ axis, axis)
+    w = frame_up - np.outer(frame_up @ axis, axis)
     return np.unwrap(np.arctan2(np.cross(w, u) @ axis, np.einsum("ni,ni->n", w, u)))
 
 
 def project(demonstration: Demonstration, space: TaskSpace, camera_axis: Sequence[float] = CAMERA_AXIS) -> np.ndarray:
     """Project a demonstration into one task space: (N, 3) metres or (N, 1) radians."""
-    moved = demonstration.track(space.moved)
-    reference = demonstration.track(space.reference)
+    point = demonstration.track(space.point_object)
+    frame = demonstration.track(space.frame_object)
     if space.is_angle:
         axis = finite_array("camera_axis", camera_axis, (3,))
         axis = axis / positive("the length of camera_axis", float(np.linalg.norm(axis)))
-        return _tilt_angle(moved.rotations[:, :, 2], reference.rotations[:, :, 2], axis)[:, None]
-    offset = moved.feature_trajectory(space.moved_feature) - reference.feature_trajectory(space.reference_feature)
-    return np.einsum("nji,nj->ni", reference.rotations, offset)
+        return _tilt_angle(point.rotations[:, :, 2], frame.rotations[:, :, 2], axis)[:, None]
+    offset = point.feature_trajectory(space.point_feature) - frame.feature_trajectory(space.frame_feature)
+    return np.einsum("nji,nj->ni", frame.rotations, offset)
 
 
 def project_pool(

@@ -7,7 +7,8 @@ One skill is one UTF-8 JSON file, human-readable, named `<skill name>.skill.json
       "version": 1,                        # of this layout; other versions are refused
       "name": "stacking",
       "task_space": "L1.bottom@L2.top",    # the relation the skill is expressed in
-      "roles": {"L1": "moved", "L2": "reference"},   # linked objects, never identities
+      "roles": {"L1": "point", "L2": "frame"},  # linked objects, never identities: L1's
+                                           # bottom, expressed in the frame at L2's top
       "time_steps": 100,                   # T of the common time base
       "duration_s": 2.1,                   # the time base spans 0..duration_s seconds
       "demonstrations": ["stacking-1", ...],          # labels of what it learned from
