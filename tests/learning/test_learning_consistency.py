@@ -4,7 +4,14 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from tutelage.learning.consistency import POSITION_SCALE, SpaceScore, consistency_terms, inter_trial_variance, rank, score_space
+from tutelage.learning.consistency import (
+    POSITION_SCALE,
+    SpaceScore,
+    consistency_terms,
+    inter_trial_variance,
+    rank,
+    score_space,
+)
 
 
 def test_the_variance_is_the_trace_of_the_sample_covariance_at_each_step():

@@ -89,7 +89,7 @@ def test_sets_of_different_dimension_align_in_one_batch_like_alone():
     positions, angles = rng.normal(size=(4, 30, 3)).cumsum(axis=1), rng.normal(size=(4, 30, 1)).cumsum(axis=1)
     together = align_sets([positions, angles])
     alone = [align_sets([positions])[0], align_sets([angles])[0]]
-    for a, b in zip(together, alone):
+    for a, b in zip(together, alone, strict=True):
         assert a.reference == b.reference and np.allclose(a.trajectories, b.trajectories)
 
 

@@ -35,7 +35,9 @@ def test_regression_equals_the_gmr_package(input_dims):
 def test_regression_of_a_fitted_movement_equals_the_gmr_package():
     rng = np.random.default_rng(1)
     t = np.tile(np.linspace(0.0, 2.0, 100), 5)
-    data = np.column_stack([t, np.sin(3 * t) + rng.normal(0, 0.05, t.size), np.cos(2 * t) + rng.normal(0, 0.05, t.size)])
+    data = np.column_stack(
+        [t, np.sin(3 * t) + rng.normal(0, 0.05, t.size), np.cos(2 * t) + rng.normal(0, 0.05, t.size)]
+    )
     model = fit_gmm(data, 6, rng).model
     query = np.linspace(0.0, 2.0, 100)
     ours = regress(model, query)
@@ -95,7 +97,9 @@ def test_two_frames_combine_into_the_better_constrained_estimate():
     tight, loose = 0.005**2 * np.eye(3), 0.05**2 * np.eye(3)
     frame_rotation = Rotation.from_euler("z", 30, degrees=True).as_matrix()
     frame_origin = np.array([0.5, 0.0, 0.8])
-    in_frame = GaussianSeries(np.tile(frame_rotation.T @ (target - frame_origin), (steps, 1)), np.tile(tight, (steps, 1, 1)))
+    in_frame = GaussianSeries(
+        np.tile(frame_rotation.T @ (target - frame_origin), (steps, 1)), np.tile(tight, (steps, 1, 1))
+    )
     world_1 = transform_gaussians(in_frame, frame_rotation, frame_origin)
     world_2 = GaussianSeries(np.tile(target + 0.03, (steps, 1)), np.tile(loose, (steps, 1, 1)))
     combined = product_of_gaussians(world_1, world_2)
@@ -106,4 +110,7 @@ def test_two_frames_combine_into_the_better_constrained_estimate():
 
 def test_product_needs_matching_shapes():
     with pytest.raises(ValueError, match="same shapes"):
-        product_of_gaussians(GaussianSeries(np.zeros((2, 3)), np.tile(np.eye(3), (2, 1, 1))), GaussianSeries(np.zeros((3, 3)), np.tile(np.eye(3), (3, 1, 1))))
+        product_of_gaussians(
+            GaussianSeries(np.zeros((2, 3)), np.tile(np.eye(3), (2, 1, 1))),
+            GaussianSeries(np.zeros((3, 3)), np.tile(np.eye(3), (3, 1, 1))),
+        )

@@ -45,8 +45,10 @@ def test_incremental_learning_approaches_batch_em_on_all_the_data(name):
     assert incremental_score > first.log_pdf(everything).mean()
     query = np.linspace(0.0, duration, 100)
     reference = regress(batch.model, query).means
+
     def distance(m):
         return np.sqrt(((regress(m, query).means - reference) ** 2).sum(axis=1).mean())
+
     assert distance(model) < distance(first)
     assert distance(model) < 1.5  # mm, on shapes some 40 mm wide
 

@@ -20,7 +20,7 @@ def _errors(name):
     times, positions = [d.t[0] for d in demos], [d.pos.T for d in demos]
     train = reproduction_error(learn_trajectories(times, positions).reproduce().means, times, positions)
     held = reproduction_error(learn_trajectories(times[:4], positions[:4]).reproduce().means, times[4:], positions[4:])
-    mean = np.mean([resample(t, x, 100) for t, x in zip(times[:4], positions[:4])], axis=0)
+    mean = np.mean([resample(t, x, 100) for t, x in zip(times[:4], positions[:4], strict=True)], axis=0)
     return train, held, reproduction_error(mean, times[4:], positions[4:])
 
 

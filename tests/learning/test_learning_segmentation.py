@@ -85,7 +85,9 @@ def test_one_carry_is_one_segment_covering_the_transport():
 def test_two_demonstrations_in_one_stream_give_two_segments():
     carries = [(0.5, [0.5, -0.3, TABLE + 0.06]), (4.5, [0.4, 0.1, TABLE + 0.06])]
     times, hand, cup = _carry_stream(carries, 9.0)
-    segments = segment(times, [BodyTrack("right_hand", HAND, hand, _identity(times))], [BodyTrack("cup", CUP, cup, _identity(times))])
+    segments = segment(
+        times, [BodyTrack("right_hand", HAND, hand, _identity(times))], [BodyTrack("cup", CUP, cup, _identity(times))]
+    )
     assert [round(s.start) for s in segments] == [2, 6]
     assert all(s.end - s.start > 0.6 for s in segments)
 
@@ -98,14 +100,16 @@ def test_a_few_millimetres_of_sensor_noise_keep_the_same_segments():
     noisy_hand, noisy_cup = _tracks(hand, cup, times, rng, noise=0.003, angle_noise=np.deg2rad(1.0))
     noisy = segment(times, [noisy_hand], [noisy_cup])
     assert len(noisy) == len(clean) == 2
-    for a, b in zip(clean, noisy):
+    for a, b in zip(clean, noisy, strict=True):
         assert abs(a.start - b.start) < 0.1 and abs(a.end - b.end) < 0.1
 
 
 def test_a_hand_resting_near_a_still_object_scores_about_one_half_and_makes_no_segment():
     times = np.arange(0.0, 2.0, 1.0 / RATE)
     rng = np.random.default_rng(3)
-    hand = BodyTrack("hand", HAND, _still(times, [0.5, 0.08, TABLE + 0.06]) + rng.normal(0, 0.002, (times.size, 3)), _identity(times))
+    hand = BodyTrack(
+        "hand", HAND, _still(times, [0.5, 0.08, TABLE + 0.06]) + rng.normal(0, 0.002, (times.size, 3)), _identity(times)
+    )
     cup = BodyTrack("cup", CUP, _still(times, [0.5, 0.0, TABLE + 0.06]), _identity(times))
     result = hand_object_correlation(times, hand, cup)
     assert np.all(np.abs(result.f - 0.5) < 0.03)
@@ -115,7 +119,9 @@ def test_a_hand_resting_near_a_still_object_scores_about_one_half_and_makes_no_s
 
 def test_a_hand_passing_close_by_a_still_object_makes_no_segment():
     times = np.arange(0.0, 2.0, 1.0 / RATE)
-    positions = np.column_stack([np.full(times.size, 0.5), np.linspace(0.5, -0.5, times.size), np.full(times.size, TABLE + 0.06)])
+    positions = np.column_stack(
+        [np.full(times.size, 0.5), np.linspace(0.5, -0.5, times.size), np.full(times.size, TABLE + 0.06)]
+    )
     positions[:, 0] += 0.08  # the hand sphere passes 1 cm from the cup's side
     hand = BodyTrack("hand", HAND, positions, _identity(times))
     cup = BodyTrack("cup", CUP, _still(times, [0.5, 0.0, TABLE + 0.06]), _identity(times))
@@ -185,10 +191,24 @@ def test_swept_sphere_margin_inflates_the_shape():
 @pytest.mark.parametrize(
     "change, message",
     [
-        (lambda h: BodyTrack(h.name, h.shape, h.positions[:, :2], h.rotations), r"right_hand.positions must have shape \(300, 3\)"),
-        (lambda h: BodyTrack(h.name, h.shape, np.where(np.arange(300)[:, None] == 7, np.nan, h.positions), h.rotations), "right_hand.positions contains NaN at index"),
-        (lambda h: BodyTrack(h.name, h.shape, h.positions, 2.0 * h.rotations), r"right_hand.rotations\[0\] is not a rotation matrix"),
-        (lambda h: BodyTrack(h.name, Sphere(-1.0), h.positions, h.rotations), "Sphere.radius must be a positive number"),
+        (
+            lambda h: BodyTrack(h.name, h.shape, h.positions[:, :2], h.rotations),
+            r"right_hand.positions must have shape \(300, 3\)",
+        ),
+        (
+            lambda h: BodyTrack(
+                h.name, h.shape, np.where(np.arange(300)[:, None] == 7, np.nan, h.positions), h.rotations
+            ),
+            "right_hand.positions contains NaN at index",
+        ),
+        (
+            lambda h: BodyTrack(h.name, h.shape, h.positions, 2.0 * h.rotations),
+            r"right_hand.rotations\[0\] is not a rotation matrix",
+        ),
+        (
+            lambda h: BodyTrack(h.name, Sphere(-1.0), h.positions, h.rotations),
+            "Sphere.radius must be a positive number",
+        ),
     ],
 )
 def test_bad_tracks_are_named_in_the_error(change, message):

@@ -43,7 +43,7 @@ def test_learn_skill_returns_a_deterministic_skill_on_linked_objects():
     assert skill.task_space in ("L1.bottom@L2.top", "L2.top@L1.bottom")
     space = TaskSpace.parse(skill.task_space)
     assert skill.roles == {space.point_object: "point", space.frame_object: "frame"}
-    assert list(skill.pool_scores)[0] == skill.task_space and len(skill.pool_scores) == 18
+    assert next(iter(skill.pool_scores)) == skill.task_space and len(skill.pool_scores) == 18
     assert skill.demonstrations == tuple(f"stacking-{k}" for k in range(1, 6))
     assert skill.duration == pytest.approx(np.mean([d.duration for d in demonstrations]))
     assert 1 <= skill.position.gmm.n_components <= 8
@@ -67,7 +67,7 @@ def test_update_skill_merges_a_new_demonstration_without_the_old_ones():
     skill = learn_skill(demonstrations[:3], seed=0)
     new = demonstrations[5]
     updated = update_skill(skill, new)
-    assert updated.demonstrations == skill.demonstrations + ("stacking-6",)
+    assert updated.demonstrations == (*skill.demonstrations, "stacking-6")
     assert updated.position.responsibility_sums.sum() == pytest.approx(400)
     assert updated.task_space == skill.task_space and updated.pool_scores == skill.pool_scores
     # The new demonstration, on the skill's time base, is more likely under the updated model.
@@ -85,7 +85,11 @@ def test_a_named_task_space_learns_from_a_single_demonstration():
 
 def _constant_demonstration():
     count = 50
-    track = ObjectTrack(np.tile([0.5, 0.0, 0.85], (count, 1)), np.tile(np.eye(3), (count, 1, 1)), {"top": [0, 0, 0.05], "center": [0, 0, 0], "bottom": [0, 0, -0.05]})
+    track = ObjectTrack(
+        np.tile([0.5, 0.0, 0.85], (count, 1)),
+        np.tile(np.eye(3), (count, 1, 1)),
+        {"top": [0, 0, 0.05], "center": [0, 0, 0], "bottom": [0, 0, -0.05]},
+    )
     other = ObjectTrack(np.tile([0.3, 0.1, 0.85], (count, 1)), np.tile(np.eye(3), (count, 1, 1)), track.feature_points)
     return Demonstration(np.arange(count) * 0.01, track, other, "still")
 
@@ -95,14 +99,21 @@ def test_bad_input_gives_errors_that_say_what_is_wrong():
     with pytest.raises(ValueError, match="task-space selection needs at least 2 demonstrations, got 1"):
         learn_skill(demonstrations[:1])
     with pytest.raises(ValueError, match="still: the pose of L1 relative to L2 is degenerate: it is constant"):
-        learn_skill(demonstrations[:2] + [_constant_demonstration()])
+        learn_skill([*demonstrations[:2], _constant_demonstration()])
+    with pytest.raises(ValueError, match="include_angle selects an angle space by consistency"):
+        learn_skill(demonstrations, task_space="L1.bottom@L2.top", include_angle=True)
     with pytest.raises(ValueError, match="task_space must be a positional space"):
         learn_skill(demonstrations, task_space="L1.angle@L2")
     with pytest.raises(ValueError, match="demonstration 1 must be a Demonstration, got ndarray"):
         learn_skill([demonstrations[0], np.zeros((100, 3))])
     good = demonstrations[0]
     with pytest.raises(ValueError, match=r"flat: L1.positions must have shape \(\d+, 3\), got \(\d+, 2\)"):
-        Demonstration(good.times, ObjectTrack(good.l1.positions[:, :2], good.l1.rotations, good.l1.feature_points), good.l2, "flat")
+        Demonstration(
+            good.times,
+            ObjectTrack(good.l1.positions[:, :2], good.l1.rotations, good.l1.feature_points),
+            good.l2,
+            "flat",
+        )
     broken = good.l2.positions.copy()
     broken[10, 2] = np.nan
     with pytest.raises(ValueError, match=r"lost: L2.positions contains NaN at index \(10, 2\)"):

@@ -17,7 +17,13 @@ def skill():
 
 
 def _assert_same(a, b):
-    assert (a.name, a.task_space, a.time_steps, a.duration, a.demonstrations) == (b.name, b.task_space, b.time_steps, b.duration, b.demonstrations)
+    assert (a.name, a.task_space, a.time_steps, a.duration, a.demonstrations) == (
+        b.name,
+        b.task_space,
+        b.time_steps,
+        b.duration,
+        b.demonstrations,
+    )
     assert a.pool_scores == b.pool_scores and list(a.pool_scores) == list(b.pool_scores)
     for x, y in ((a.position, b.position), (a.orientation, b.orientation)):
         assert x.task_space == y.task_space
@@ -70,13 +76,22 @@ def _document(skill, **changes):
     "make_text, message",
     [
         (lambda s: _document(s)[:-40], "is not valid UTF-8 JSON"),
-        (lambda s: json.dumps({"type": "FeatureCollection"}), "not a tutelage skill: expected format 'tutelage.skill', found None"),
+        (
+            lambda s: json.dumps({"type": "FeatureCollection"}),
+            "not a tutelage skill: expected format 'tutelage.skill', found None",
+        ),
         (lambda s: "[1, 2, 3]", "not a tutelage skill"),
         (lambda s: _document(s, version=2), "unsupported version 2; this reader knows version 1"),
-        (lambda s: _document(s, task_space="L1.center@L2.center"), "task_space 'L1.center@L2.center' disagrees with the position model"),
+        (
+            lambda s: _document(s, task_space="L1.center@L2.center"),
+            "task_space 'L1.center@L2.center' disagrees with the position model",
+        ),
         (lambda s: _document(s, time_steps="100"), "skill.time_steps must be int, got str"),
         (lambda s: _document(s, duration_s=float("nan")), "duration must be a positive number"),
-        (lambda s: _document(s, position={**skill_memory.skill_document(s)["position"], "covariances": [[[0.0]]]}), "covariances must have shape"),
+        (
+            lambda s: _document(s, position={**skill_memory.skill_document(s)["position"], "covariances": [[[0.0]]]}),
+            "covariances must have shape",
+        ),
         (lambda s: _document(s, position={"task_space": s.task_space}), "position lacks the field 'weights'"),
     ],
 )

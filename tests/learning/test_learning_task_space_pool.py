@@ -29,9 +29,11 @@ def test_the_pool_holds_the_18_positional_relations_in_both_directions():
     assert TaskSpace.parse("L2.angle@L1").dimension == 1
 
 
-@pytest.mark.parametrize("name", ["L1.bottom", "L1.bottom@L1.top", "L1.side@L2.top", "L3.top@L2.top", "L1.angle@L2.top"])
+@pytest.mark.parametrize(
+    "name", ["L1.bottom", "L1.bottom@L1.top", "L1.side@L2.top", "L3.top@L2.top", "L1.angle@L2.top"]
+)
 def test_malformed_task_space_names_are_refused(name):
-    with pytest.raises(ValueError, match="task space|feature points"):
+    with pytest.raises(ValueError, match=r"task space|feature points"):
         TaskSpace.parse(name)
 
 
@@ -44,7 +46,9 @@ def test_projection_matches_the_frame_at_the_reference_feature_point():
     # L1's bottom is at (1, 2, 2.9); L2's top at (1, 1, 2.2); the offset (0, 1, 0.7) in
     # L2's frame, turned 90 degrees about z, is (1, 0, 0.7).
     assert project(demonstration, TaskSpace.parse("L1.bottom@L2.top")) == pytest.approx(np.array([[1.0, 0.0, 0.7]] * 2))
-    assert project(demonstration, TaskSpace.parse("L2.top@L1.bottom")) == pytest.approx(np.array([[0.0, -1.0, -0.7]] * 2))
+    assert project(demonstration, TaskSpace.parse("L2.top@L1.bottom")) == pytest.approx(
+        np.array([[0.0, -1.0, -0.7]] * 2)
+    )
 
 
 def test_mirror_spaces_are_related_by_the_relative_rotation():

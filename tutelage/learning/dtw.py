@@ -212,11 +212,13 @@ def normalize_time(
     non-increasing times or a constant (degenerate) trajectory, naming the demonstration.
     """
     if len(trajectories) == 0 or len(times) != len(trajectories):
-        raise ValueError(f"need one times array per trajectory and at least one, got {len(times)} and {len(trajectories)}")
+        raise ValueError(
+            f"need one times array per trajectory and at least one, got {len(times)} and {len(trajectories)}"
+        )
     first = np.asarray(trajectories[0])
     dimension = first.shape[1] if first.ndim == 2 else None
     resampled = []
-    for k, (t, x) in enumerate(zip(times, trajectories)):
+    for k, (t, x) in enumerate(zip(times, trajectories, strict=True)):
         t = increasing_times(f"times[{k}]", t)
         x = finite_array(f"trajectory {k}", x, (t.size, None))
         if x.shape[1] != dimension:

@@ -124,7 +124,9 @@ def chronological(model: GaussianMixture) -> GaussianMixture:
     return GaussianMixture(model.weights[order], model.means[order], model.covariances[order])
 
 
-def initial_mixture(data: np.ndarray, n_components: int, rng: np.random.Generator, reg_covar: float = 1e-6) -> GaussianMixture:
+def initial_mixture(
+    data: np.ndarray, n_components: int, rng: np.random.Generator, reg_covar: float = 1e-6
+) -> GaussianMixture:
     """The mixture of the k-means partition of data (N, D) (hard responsibilities)."""
     data = finite_array("data", data, (None, None))
     count = at_least("n_components", n_components, 1)

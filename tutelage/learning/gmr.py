@@ -77,9 +77,7 @@ def transform_gaussians(series: GaussianSeries, rotation: np.ndarray, translatio
 def product_of_gaussians(first: GaussianSeries, second: GaussianSeries) -> GaussianSeries:
     """The normalised product of two Gaussians at each of Q points: (Q, D) and (Q, D, D) each."""
     if first.means.shape != second.means.shape or first.covariances.shape != second.covariances.shape:
-        raise ValueError(
-            f"both series must have the same shapes, got {first.means.shape} and {second.means.shape}"
-        )
+        raise ValueError(f"both series must have the same shapes, got {first.means.shape} and {second.means.shape}")
     precision_1 = np.linalg.inv(first.covariances)
     precision_2 = np.linalg.inv(second.covariances)
     covariances = np.linalg.inv(precision_1 + precision_2)

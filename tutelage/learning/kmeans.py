@@ -22,9 +22,7 @@ def _seed(data: np.ndarray, count: int, rng: np.random.Generator) -> np.ndarray:
     return np.array(centres)
 
 
-def kmeans(
-    data: np.ndarray, count: int, rng: np.random.Generator, restarts: int = 3, max_iter: int = 50
-) -> np.ndarray:
+def kmeans(data: np.ndarray, count: int, rng: np.random.Generator, restarts: int = 3, max_iter: int = 50) -> np.ndarray:
     """Labels (N,) in 0..count-1 of the best of `restarts` Lloyd runs on data (N, D).
 
     "Best" is the smallest within-cluster sum of squares. A cluster that empties keeps

@@ -69,13 +69,19 @@ def select_n_components(
     if not candidates:
         raise ValueError(f"no candidate number of components fits {count} samples")
     probe_iterations = at_least("probe_iterations", probe_iterations, 1)
-    probes = [run_em(data, initial_mixture(data, k, rng, reg_covar), probe_iterations, tol, reg_covar) for k in candidates]
-    scores = tuple(bic(p.log_likelihood, count, k, dimension) for p, k in zip(probes, candidates))
+    probes = [
+        run_em(data, initial_mixture(data, k, rng, reg_covar), probe_iterations, tol, reg_covar) for k in candidates
+    ]
+    scores = tuple(bic(p.log_likelihood, count, k, dimension) for p, k in zip(probes, candidates, strict=True))
     finalists = np.argsort(scores, kind="stable")[: at_least("refine", refine, 1)]
     refined = {i: run_em(data, probes[i].model, max_iter, tol, reg_covar) for i in finalists}
-    best = min(finalists, key=lambda i: (bic(refined[i].log_likelihood, count, candidates[i], dimension), candidates[i]))
+    best = min(
+        finalists, key=lambda i: (bic(refined[i].log_likelihood, count, candidates[i], dimension), candidates[i])
+    )
     result = refined[best]
     model = chronological(result.model)
     return ComponentSelection(
-        EmResult(model, result.log_likelihood, probes[best].iterations + result.iterations, result.converged), candidates, scores
+        EmResult(model, result.log_likelihood, probes[best].iterations + result.iterations, result.converged),
+        candidates,
+        scores,
     )

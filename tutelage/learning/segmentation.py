@@ -130,9 +130,7 @@ def _checked_track(track: BodyTrack, count: int) -> tuple[np.ndarray, np.ndarray
     return positions, rotations, to_coal(track.shape)
 
 
-def closest_points(
-    times: np.ndarray, first: BodyTrack, second: BodyTrack
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def closest_points(times: np.ndarray, first: BodyTrack, second: BodyTrack) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Closest points of two tracked shapes at every sample, by coal.
 
     Returns (distance (N,), points on `first` (N, 3), points on `second` (N, 3)) in the
@@ -206,5 +204,7 @@ def segment(
     for hand in hands:
         for obj in objects:
             f = hand_object_correlation(times, hand, obj, params).f
-            found.extend(Segment(start, end, hand.name, obj.name) for start, end in threshold_segments(times, f, params))
+            found.extend(
+                Segment(start, end, hand.name, obj.name) for start, end in threshold_segments(times, f, params)
+            )
     return sorted(found, key=lambda s: (s.start, s.hand, s.object))

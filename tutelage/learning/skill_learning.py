@@ -77,7 +77,7 @@ def _aligned_pool(
         np.stack([resample(d.times, project(d, space, camera_axis), time_steps) for d in demonstrations])
         for space in spaces
     ]
-    return {space.name: alignment for space, alignment in zip(spaces, align_sets(sets, window))}
+    return {space.name: alignment for space, alignment in zip(spaces, align_sets(sets, window), strict=True)}
 
 
 def select_task_space(
@@ -99,7 +99,9 @@ def select_task_space(
     return PoolSelection(rank(positions), rank(angles), alignments, duration)
 
 
-def _space_model(space: str, aligned: np.ndarray, duration: float, rng: np.random.Generator, max_components: int) -> SpaceModel:
+def _space_model(
+    space: str, aligned: np.ndarray, duration: float, rng: np.random.Generator, max_components: int
+) -> SpaceModel:
     model = fit_trajectory_model(aligned, duration, rng, max_components).result.model
     return SpaceModel(space, model, model.weights * aligned.shape[0] * aligned.shape[1])
 
@@ -121,9 +123,11 @@ def learn_skill(
 
     With `task_space` None the space is selected by consistency (at least 2
     demonstrations); naming a space skips the selection (and the pool scores) and
-    works from a single demonstration. With `include_angle` the best angle space is
-    modelled too. K is chosen by BIC among 1..max_components.
+    works from a single demonstration. With `include_angle` the most consistent angle
+    space is selected and modelled too. K is chosen by BIC among 1..max_components.
     """
+    if task_space is not None and include_angle:
+        raise ValueError("include_angle selects an angle space by consistency; it needs task_space=None")
     rng = np.random.default_rng(seed)
     if task_space is None:
         selection = select_task_space(
@@ -152,8 +156,16 @@ def learn_skill(
     )
 
 
-def _updated(model: SpaceModel, skill: LearnedSkill, demonstration: Demonstration, window: int | None, camera_axis: Sequence[float]) -> SpaceModel:
-    trajectory = resample(demonstration.times, project(demonstration, TaskSpace.parse(model.task_space), camera_axis), skill.time_steps)
+def _updated(
+    model: SpaceModel,
+    skill: LearnedSkill,
+    demonstration: Demonstration,
+    window: int | None,
+    camera_axis: Sequence[float],
+) -> SpaceModel:
+    trajectory = resample(
+        demonstration.times, project(demonstration, TaskSpace.parse(model.task_space), camera_axis), skill.time_steps
+    )
     reference = regress(model.gmm, skill.times()).means
     warped = warp_onto(trajectory, reference, window)
     gmm, sums = direct_update(model.gmm, model.responsibility_sums, time_data(warped[None], skill.duration))
@@ -171,12 +183,15 @@ def update_skill(
     The task space, time base and pool scores stay those of the skill.
     """
     _checked([demonstration], 1, "updating a skill")
+    orientation = skill.orientation
+    if orientation is not None:
+        orientation = _updated(orientation, skill, demonstration, window, camera_axis)
     return LearnedSkill(
         name=skill.name,
         position=_updated(skill.position, skill, demonstration, window, camera_axis),
         time_steps=skill.time_steps,
         duration=skill.duration,
-        demonstrations=skill.demonstrations + (demonstration.label,),
+        demonstrations=(*skill.demonstrations, demonstration.label),
         pool_scores=skill.pool_scores,
-        orientation=None if skill.orientation is None else _updated(skill.orientation, skill, demonstration, window, camera_axis),
+        orientation=orientation,
     )

@@ -55,9 +55,7 @@ def _clock(rng: np.random.Generator, duration_range: tuple[float, float]) -> tup
     return times, u + rng.uniform(-0.5, 0.5) * np.sin(2.0 * np.pi * u) / (2.0 * np.pi)
 
 
-def _track(
-    rng: np.random.Generator, centres: np.ndarray, rotations: Rotation, height: float
-) -> ObjectTrack:
+def _track(rng: np.random.Generator, centres: np.ndarray, rotations: Rotation, height: float) -> ObjectTrack:
     """An object track as a tracker reports it: centres (N, 3) and rotations with noise."""
     noisy_rotations = Rotation.from_rotvec(rng.normal(0.0, ROTATION_NOISE, (len(centres), 3))) * rotations
     noisy_centres = centres + rng.normal(0.0, POSITION_NOISE, centres.shape)

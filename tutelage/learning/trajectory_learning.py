@@ -90,7 +90,7 @@ def reproduction_error(
 ) -> ReproductionError:
     """Compare a reproduction (T, D) with demonstrations (N_k, D) at times (N_k,)."""
     steps = reproduction.shape[0]
-    resampled = np.stack([resample(t, x, steps) for t, x in zip(times, trajectories)])
+    resampled = np.stack([resample(t, x, steps) for t, x in zip(times, trajectories, strict=True)])
     rmse = np.sqrt(((resampled - reproduction[None]) ** 2).sum(axis=2).mean(axis=1))
     distances, _ = dtw_batch(np.repeat(reproduction[None], len(resampled), axis=0), resampled, paths=False)
     return ReproductionError(rmse, distances)

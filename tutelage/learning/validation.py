@@ -32,7 +32,7 @@ def finite_array(name: str, value: object, shape: Sequence[int | None]) -> np.nd
         raise ValueError(f"{name} must be a numeric array of shape {_shape_text(shape)}: {error}") from None
     expected = _shape_text(shape)
     if array.ndim != len(shape) or any(
-        (want is not None and got != want) or got == 0 for got, want in zip(array.shape, shape)
+        (want is not None and got != want) or got == 0 for got, want in zip(array.shape, shape, strict=True)
     ):
         raise ValueError(f"{name} must have shape {expected}, got {array.shape}")
     bad = ~np.isfinite(array)
@@ -51,7 +51,9 @@ def increasing_times(name: str, value: object) -> np.ndarray:
     steps = np.diff(times)
     if (steps <= 0).any():
         index = int(np.argmax(steps <= 0)) + 1
-        raise ValueError(f"{name} must be strictly increasing; sample {index} ({times[index]}) follows {times[index - 1]}")
+        raise ValueError(
+            f"{name} must be strictly increasing; sample {index} ({times[index]}) follows {times[index - 1]}"
+        )
     return times
 
 

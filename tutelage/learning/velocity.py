@@ -23,7 +23,7 @@ from tutelage.learning.validation import finite_array, increasing_times, positiv
 
 def _window_indices(times: np.ndarray, window: float) -> np.ndarray:
     """(N, W) indices of the samples in the window centred on each sample, clamped at the ends."""
-    half = max(1, int(round(0.5 * window / np.median(np.diff(times)))))
+    half = max(1, round(0.5 * window / float(np.median(np.diff(times)))))
     offsets = np.arange(-half, half + 1)
     return np.clip(np.arange(times.size)[:, None] + offsets, 0, times.size - 1)
 

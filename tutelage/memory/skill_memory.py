@@ -80,7 +80,7 @@ def _field(document: dict, key: str, kind: type | tuple[type, ...], where: str) 
     if key not in document:
         raise ValueError(f"{where} lacks the field {key!r}")
     value = document[key]
-    if not isinstance(value, kind) or isinstance(value, bool) and kind is not bool:
+    if not isinstance(value, kind) or (isinstance(value, bool) and kind is not bool):
         names = kind.__name__ if isinstance(kind, type) else " or ".join(k.__name__ for k in kind)
         raise ValueError(f"{where}.{key} must be {names}, got {type(value).__name__}")
     return value
