@@ -40,6 +40,7 @@ def test_learn_skill_returns_a_deterministic_skill_on_linked_objects():
     skill = learn_skill(demonstrations, name="stacking", seed=3)
     again = learn_skill(demonstrations, name="stacking", seed=3)
     assert np.array_equal(skill.position.gmm.covariances, again.position.gmm.covariances)
+    assert learn_skill(iter(demonstrations), seed=3).demonstrations == skill.demonstrations  # any iterable
     assert skill.task_space in ("L1.bottom@L2.top", "L2.top@L1.bottom")
     space = TaskSpace.parse(skill.task_space)
     assert skill.roles == {space.point_object: "point", space.frame_object: "frame"}

@@ -35,6 +35,10 @@ class ObjectTrack:
 
     def checked(self, name: str, count: int) -> ObjectTrack:
         """A copy with float arrays, validated for N = `count` samples; errors name `name`."""
+        if not isinstance(self.feature_points, Mapping):
+            raise ValueError(
+                f"{name}.feature_points must map {list(FEATURE_POINTS)} to points, got {self.feature_points!r}"
+            )
         missing = [p for p in FEATURE_POINTS if p not in self.feature_points]
         if missing:
             raise ValueError(f"{name}.feature_points lacks {missing}; expected keys {list(FEATURE_POINTS)}")

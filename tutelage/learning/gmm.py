@@ -107,7 +107,8 @@ def responsibilities(model: GaussianMixture, data: np.ndarray) -> tuple[np.ndarr
 def scatter(data: np.ndarray, gamma: np.ndarray, centres: np.ndarray) -> np.ndarray:
     """sum_n gamma_nk (x_n - c_k)(x_n - c_k)^T for data (N, D), gamma (N, K), centres (K, D) -> (K, D, D)."""
     diff = data[None] - centres[:, None]
-    return (diff * gamma.T[:, :, None]).transpose(0, 2, 1) @ diff
+    sums = (diff * gamma.T[:, :, None]).transpose(0, 2, 1) @ diff
+    return 0.5 * (sums + sums.transpose(0, 2, 1))  # exactly symmetric despite rounding
 
 
 def _maximise(data: np.ndarray, gamma: np.ndarray, reg_covar: float) -> GaussianMixture:

@@ -129,11 +129,11 @@ def learn_skill(
     if task_space is not None and include_angle:
         raise ValueError("include_angle selects an angle space by consistency; it needs task_space=None")
     rng = np.random.default_rng(seed)
+    demonstrations = list(demonstrations)
     if task_space is None:
         selection = select_task_space(
             demonstrations, time_steps, include_angle, position_scale, angle_scale, window, camera_axis
         )
-        demonstrations = list(demonstrations)
         chosen = [selection.best] + ([selection.angles[0].name] if include_angle else [])
         alignments, duration, scores = selection.alignments, selection.duration, selection.scores()
     else:
