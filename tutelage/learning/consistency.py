@@ -28,7 +28,7 @@ POSITION_SCALE = 1e4  # m^-2
 ANGLE_SCALE = 1e2  # rad^-2
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class SpaceScore:
     """The consistency of one task space: score C and its (T,) per-step terms."""
 

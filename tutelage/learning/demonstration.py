@@ -20,7 +20,7 @@ FEATURE_POINTS = ("top", "center", "bottom")
 LINKED_OBJECTS = ("L1", "L2")
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class ObjectTrack:
     """A linked object's poses over N samples and its feature points.
 
@@ -53,7 +53,7 @@ class ObjectTrack:
         return self.positions + self.rotations @ self.feature_points[feature]
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class Demonstration:
     """times (N,) in seconds and the tracks of L1 and L2 over those N samples.
 

@@ -28,7 +28,7 @@ import numpy as np
 from tutelage.learning.validation import at_least, finite_array, increasing_times, moving
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class DtwResult:
     """DTW distance of two sequences and the warping path as (L, 2) index pairs (i, j)."""
 
@@ -36,7 +36,7 @@ class DtwResult:
     path: np.ndarray
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class TimeAlignment:
     """Demonstrations on a common time base.
 
@@ -175,13 +175,14 @@ def align_sets(sets: Sequence[np.ndarray], window: int | None = None) -> list[Ti
     for p, (a, b) in enumerate(pairs):
         distances[:, a, b] = distances[:, b, a] = pair_distances[:, p]
     references = np.argmin(distances.sum(axis=2), axis=1)
-    columns, flips = [], []
-    for s, reference in enumerate(references):
-        for other in range(count):
-            if other != reference:
-                columns.append(s * len(pairs) + pairs.index((min(other, reference), max(other, reference))))
-                flips.append(other > reference)
-    paths = iter(_backtrack(accumulated, np.array(columns)))
+    pair_index = {pair: p for p, pair in enumerate(pairs)}
+    columns = [
+        s * len(pairs) + pair_index[min(other, reference), max(other, reference)]
+        for s, reference in enumerate(references)
+        for other in range(count)
+        if other != reference
+    ]
+    paths = iter(_backtrack(accumulated, np.array(columns)))  # in the order the loop below consumes them
     alignments = []
     for s, reference in enumerate(references):
         warped = np.empty_like(sets[s])

@@ -32,7 +32,7 @@ def log_sum_exp(values: np.ndarray) -> np.ndarray:
         return finite_peak + np.log(np.exp(values - finite_peak[:, None]).sum(axis=1))
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class GaussianMixture:
     """weights (K,) summing to 1, means (K, D), covariances (K, D, D) symmetric positive definite."""
 
@@ -87,7 +87,7 @@ class GaussianMixture:
         return GaussianMixture(self.weights, self.means[:, dims], self.covariances[:, dims][:, :, dims])
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class EmResult:
     """A fitted mixture with its mean per-sample log-likelihood on the training data."""
 

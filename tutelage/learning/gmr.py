@@ -27,7 +27,7 @@ from tutelage.learning.gmm import GaussianMixture, log_sum_exp
 from tutelage.learning.validation import finite_array
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class GaussianSeries:
     """Gaussians along Q query points: means (Q, D), covariances (Q, D, D)."""
 

@@ -36,7 +36,7 @@ def bic(mean_log_likelihood: float, n_samples: int, n_components: int, n_feature
     return -2.0 * mean_log_likelihood * n_samples + n_parameters(n_components, n_features) * np.log(n_samples)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class ComponentSelection:
     """The winner's fully converged EM, and the probe BIC of every candidate K."""
 

@@ -71,7 +71,7 @@ class SegmentationParams:
             raise ValueError(f"min_duration must be >= 0 s, got {self.min_duration}")
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class BodyTrack:
     """A named hand or object: its shape and its poses over the stream's N samples.
 
@@ -95,7 +95,7 @@ class Segment:
     object: str
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class Correlation:
     """Eq. (3) along a stream, with its inputs: all arrays have N rows.
 
@@ -115,12 +115,10 @@ def correlation(
 ) -> np.ndarray:
     """Eqs. (3)-(6): f for distances (N,) and closest-point velocities v1, v2 (N, 3) -> (N,)."""
     p = params
-    distance = np.asarray(distance, dtype=float)
-    speed1 = np.linalg.norm(v1, axis=-1)
-    speed2 = np.linalg.norm(v2, axis=-1)
+    distance, v1, v2 = (np.asarray(a, dtype=float) for a in (distance, v1, v2))
     g = expit(p.c1 * (distance - p.c2))
-    alpha = expit(p.c5 * (speed1 - p.c6)) * expit(p.c7 * (speed2 - p.c8))
-    h = alpha * expit(p.c3 * (np.linalg.norm(np.asarray(v1) - np.asarray(v2), axis=-1) - p.c4))
+    alpha = expit(p.c5 * (np.linalg.norm(v1, axis=-1) - p.c6)) * expit(p.c7 * (np.linalg.norm(v2, axis=-1) - p.c8))
+    h = alpha * expit(p.c3 * (np.linalg.norm(v1 - v2, axis=-1) - p.c4))
     return 0.5 * g + 0.5 * h
 
 

@@ -13,7 +13,7 @@ from tutelage.learning.task_space_pool import TaskSpace
 from tutelage.learning.validation import at_least, finite_array, positive
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class SpaceModel:
     """A mixture over (t, x) in one task space, with its incremental-learning state.
 
@@ -39,7 +39,7 @@ class SpaceModel:
         object.__setattr__(self, "responsibility_sums", sums)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class LearnedSkill:
     """A movement primitive: where, in which relation of L1 and L2, and how it moves.
 

@@ -32,7 +32,7 @@ from tutelage.learning.trajectory_learning import fit_trajectory_model, time_dat
 from tutelage.learning.validation import at_least
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class PoolSelection:
     """The scored pool: positional spaces and (optionally) angle spaces, each best first.
 

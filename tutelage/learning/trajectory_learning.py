@@ -36,7 +36,7 @@ def fit_trajectory_model(
     return select_n_components(time_data(aligned, duration), rng, candidates)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class TrajectoryModel:
     """A GMM over (t, x) with axis 0 the time in seconds, on a base of `time_steps` over `duration`."""
 
@@ -71,7 +71,7 @@ def learn_trajectories(
     return TrajectoryModel(selection.result.model, duration, time_steps)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class ReproductionError:
     """How far a reproduction (T, D) is from demonstrations, each resampled to T steps.
 
