@@ -2,6 +2,7 @@
 
 import numpy as np
 import pytest
+from scipy.spatial.transform import Rotation
 
 from tutelage.learning.demonstration import Demonstration, ObjectTrack
 from tutelage.learning.dtw import resample, warp_onto
@@ -54,6 +55,19 @@ def test_learn_skill_returns_a_deterministic_skill_on_linked_objects():
     assert np.linalg.norm(reproduction.means[-1]) < 0.01  # ends with the bottom on the top, within 1 cm
     # The constrained end is reproduced with a tight envelope, the free transport with a wide one.
     assert np.trace(reproduction.covariances[-1]) < 0.1 * np.trace(reproduction.covariances[30])
+
+
+def test_a_skill_in_feature_coordinates_generalises_to_objects_it_has_never_seen():
+    skill = learn_skill(stacking_demonstrations(5, np.random.default_rng(8)), task_space="L1.bottom@L2.top")
+    # A candle holder: 30 cm tall, its top off-centre, turned, elsewhere on the table.
+    rotation = Rotation.from_euler("z", 40, degrees=True).as_matrix()
+    position, top = np.array([0.6, -0.2, 0.95]), np.array([0.02, 0.0, 0.15])
+    target = skill.reproduce_in_world(position, rotation, top)
+    assert np.linalg.norm(target.means[-1] - (position + rotation @ top)) < 0.01
+    # Learned between centres, the same skill puts a 4 cm candle's bottom well off the holder's top.
+    centre = learn_skill(stacking_demonstrations(5, np.random.default_rng(8)), task_space="L1.center@L2.center")
+    candle_bottom = centre.reproduce_in_world(position, rotation, np.zeros(3)).means[-1] - [0.0, 0.0, 0.02]
+    assert np.linalg.norm(candle_bottom - (position + rotation @ top)) > 0.03
 
 
 def test_the_orientation_model_is_learned_on_request():

@@ -8,7 +8,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from tutelage.learning.gmm import GaussianMixture
-from tutelage.learning.gmr import GaussianSeries, regress
+from tutelage.learning.gmr import GaussianSeries, regress, transform_gaussians
 from tutelage.learning.task_space_pool import TaskSpace
 from tutelage.learning.validation import at_least, finite_array, positive
 
@@ -94,3 +94,18 @@ class LearnedSkill:
     def reproduce(self, times: np.ndarray | None = None) -> GaussianSeries:
         """GMR of the positional model: means (Q, 3) in the task frame, metres, covariances (Q, 3, 3)."""
         return regress(self.position.gmm, self.times() if times is None else times)
+
+    def reproduce_in_world(
+        self, frame_position: np.ndarray, frame_rotation: np.ndarray, frame_feature_point: np.ndarray
+    ) -> GaussianSeries:
+        """GMR in the world for a pose of the frame object (the one with role "frame").
+
+        frame_position (3,) and frame_rotation (3, 3) are the frame object's pose in the
+        world, frame_feature_point (3,) its feature point of the task space in its own
+        frame (e.g. the top of whatever object is linked now). The means (T, 3) are then
+        world positions of the point object's feature point.
+        """
+        position = finite_array("frame_position", frame_position, (3,))
+        rotation = finite_array("frame_rotation", frame_rotation, (3, 3))
+        origin = position + rotation @ finite_array("frame_feature_point", frame_feature_point, (3,))
+        return transform_gaussians(self.reproduce(), rotation, origin)
