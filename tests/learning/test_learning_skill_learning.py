@@ -7,8 +7,10 @@ from scipy.spatial.transform import Rotation
 from tutelage.learning.demonstration import Demonstration, ObjectTrack
 from tutelage.learning.dtw import resample, warp_onto
 from tutelage.learning.imitation_metric import imitation_metric
+from tutelage.learning.segmentation import BodyTrack, segment
+from tutelage.learning.shapes import Cylinder, Sphere
 from tutelage.learning.skill_learning import learn_skill, select_task_space, update_skill
-from tutelage.learning.synthetic import pouring_demonstrations, stacking_demonstrations
+from tutelage.learning.synthetic import minimum_jerk, pouring_demonstrations, stacking_demonstrations
 from tutelage.learning.task_space_pool import TaskSpace, project
 
 
@@ -34,6 +36,50 @@ def test_pouring_selects_top_to_top(seed):
     assert selection.best in ("L1.top@L2.top", "L2.top@L1.top")
     assert selection.positions[0].score > 1.3 * max(s.score for s in _centre_to_centre(selection))
     assert [s.name for s in selection.angles] == ["L1.angle@L2", "L2.angle@L1"]
+
+
+def _tutor_stream(demonstration):
+    """A demonstration inside a tutor stream: reach the object, carry it, let go, retreat.
+
+    Returns times, the hand and the two objects as BodyTracks, and the stream as a
+    Demonstration of L1 and L2.
+    """
+    rate, count = 100.0, demonstration.times.size
+    hand_radius, grasp = 0.04, np.array([0.0, 0.075, 0.0])  # hand sphere 5 mm from the cup's side
+    reach, hold = 80, 40  # samples
+    rest = demonstration.l1.positions[0] + [0.0, 0.35, 0.1]
+    s = minimum_jerk(np.linspace(0.0, 1.0, reach))[:, None]
+    approach = rest + (demonstration.l1.positions[0] + grasp - rest) * s
+    carried = demonstration.l1.positions + grasp
+    retreat = carried[-1] + approach[::-1] - approach[-1]
+    hand = np.concatenate(
+        [approach, np.repeat(approach[-1:], hold, 0), carried, np.repeat(carried[-1:], hold, 0), retreat]
+    )
+    pad = (reach + hold, hold + reach)
+
+    def extend(track):
+        positions = np.pad(track.positions, (pad, (0, 0)), mode="edge")
+        rotations = np.pad(track.rotations, (pad, (0, 0), (0, 0)), mode="edge")
+        return ObjectTrack(positions, rotations, track.feature_points)
+
+    l1, l2 = extend(demonstration.l1), extend(demonstration.l2)
+    times = np.arange(hand.shape[0]) / rate
+
+    def body(name, track):
+        return BodyTrack(name, Cylinder(0.03, 2.0 * track.feature_points["top"][2]), track.positions, track.rotations)
+
+    hands = [BodyTrack("right_hand", Sphere(hand_radius), hand, np.tile(np.eye(3), (times.size, 1, 1)))]
+    return times, hands, [body("L1", l1), body("L2", l2)], Demonstration(times, l1, l2, demonstration.label)
+
+
+def test_segments_cut_from_tutor_streams_learn_the_stacking_skill():
+    demonstrations = []
+    for demonstration in stacking_demonstrations(4, np.random.default_rng(9)):
+        times, hands, objects, stream = _tutor_stream(demonstration)
+        segments = segment(times, hands, objects)
+        assert [(s.hand, s.object) for s in segments] == [("right_hand", "L1")]
+        demonstrations.append(stream.window(segments[0].start, segments[0].end))
+    assert learn_skill(demonstrations).task_space in ("L1.bottom@L2.top", "L2.top@L1.bottom")
 
 
 def test_learn_skill_returns_a_deterministic_skill_on_linked_objects():
