@@ -44,7 +44,7 @@ def _tutor_stream(demonstration):
     Returns times, the hand and the two objects as BodyTracks, and the stream as a
     Demonstration of L1 and L2.
     """
-    rate, count = 100.0, demonstration.times.size
+    rate = 100.0
     hand_radius, grasp = 0.04, np.array([0.0, 0.075, 0.0])  # hand sphere 5 mm from the cup's side
     reach, hold = 80, 40  # samples
     rest = demonstration.l1.positions[0] + [0.0, 0.35, 0.1]
