@@ -150,75 +150,82 @@ class CollisionAvoidance:
             for b in self.shapes[i + 1 :]
             if self._checked(a, b)
         ]
-        self._frames = sorted({shape.frame for shape in self.shapes})
-        frame_index = {frame: k for k, frame in enumerate(self._frames)}
+        frames = sorted({shape.frame for shape in self.shapes})
+        self._frame_ids = [self.pom.tree.frame_id(frame) for frame in frames]
+        frame_index = {frame: k for k, frame in enumerate(frames)}
         index = {id(shape): k for k, shape in enumerate(self.shapes)}
         self._shape_frame = np.array([frame_index[shape.frame] for shape in self.shapes])
-        # Capsule ends and centre of every shape in its carrying frame, homogeneous (n, 4).
-        ends = [shape.half_length * (shape.local[:3, :3] @ shape.axis) for shape in self.shapes]
-        origin = np.array([shape.local[:, 3] for shape in self.shapes])
-        offset = np.zeros((len(self.shapes), 4))
-        offset[:, :3] = ends
-        self._shape_origin, self._shape_offset = origin, offset
+        self._locals = np.array([shape.local for shape in self.shapes])
+        # Half segment of every shape's bounding capsule, in the shape's own frame.
+        self._half_segment = np.array([shape.half_length * shape.axis for shape in self.shapes])
         pair_index = np.array([(index[id(a)], index[id(b)]) for a, b, _ in self._pairs], dtype=int).reshape(-1, 2)
-        # In each pair, the shape with the longer capsule is taken as a segment, the other as a ball.
-        longer = np.array([a.half_length >= b.half_length for a, b, _ in self._pairs], dtype=bool)
-        self._segment = np.where(longer, pair_index[:, 0], pair_index[:, 1])
-        self._ball = np.where(longer, pair_index[:, 1], pair_index[:, 0])
         self._pair_a, self._pair_b = pair_index[:, 0], pair_index[:, 1]
         radius = np.array([shape.radius for shape in self.shapes])
         ball = np.array([shape.ball for shape in self.shapes])
-        self._reach = radius[self._segment] + ball[self._ball] + self.activation
         # A static box (the table) is compared as the box itself against the other's ball.
         boxes = {name: e for name, e in self.pom.static.items() if e.part.shape == "box"}
-        box_pairs = [k for k, (a, b, _) in enumerate(self._pairs) if a.owner in boxes or b.owner in boxes]
-        self._box_pairs = np.array(box_pairs, dtype=int)
+        in_box = [k for k, (a, b, _) in enumerate(self._pairs) if a.owner in boxes or b.owner in boxes]
+        box_of = [boxes.get(self._pairs[k][0].owner) or boxes[self._pairs[k][1].owner] for k in in_box]
+        self._box_pairs = np.array(in_box, dtype=int)
         self._box_other = np.array(
-            [self._pair_b[k] if self._pairs[k][0].owner in boxes else self._pair_a[k] for k in box_pairs], dtype=int
+            [pair_index[k, 1] if self._pairs[k][0].owner in boxes else pair_index[k, 0] for k in in_box], dtype=int
         )
-        box_of = [boxes[a.owner] if a.owner in boxes else boxes[b.owner] for a, b, _ in (self._pairs[k] for k in box_pairs)]
         self._box_rotation = np.array([e.pose[:3, :3] for e in box_of]).reshape(-1, 3, 3)
         self._box_origin = np.array([e.pose[:3, 3] for e in box_of]).reshape(-1, 3)
         self._box_half = np.array([e.part.size for e in box_of]).reshape(-1, 3)
-        self._box_reach = ball[self._box_other] + self.activation if box_pairs else np.zeros(0)
+        self._box_reach2 = (ball[self._box_other] + self.activation) ** 2
+        # Every other pair: the shape with the longer capsule as a segment, the other as a ball.
+        general = np.setdiff1d(np.arange(len(self._pairs)), self._box_pairs)
+        longer = np.array([self.shapes[a].half_length >= self.shapes[b].half_length for a, b in pair_index[general]], dtype=bool)
+        self._general = general
+        self._segment = np.where(longer, self._pair_a[general], self._pair_b[general])
+        self._ball = np.where(longer, self._pair_b[general], self._pair_a[general])
+        self._inverse_length2 = 1.0 / np.maximum(np.array([self.shapes[i].half_length for i in self._segment]) ** 2, 1e-12)
+        self._reach2 = (radius[self._segment] + ball[self._ball] + self.activation) ** 2
 
     # -- queries -------------------------------------------------------------------------
 
     def candidates(self) -> np.ndarray:
-        """Indices of the pairs whose bounds are within the activation distance, shape (k,)."""
-        tree = self.pom.tree
-        frames = np.stack([tree.pose(frame) for frame in self._frames])[self._shape_frame, :3, :]
-        center = np.einsum("sij,sj->si", frames, self._shape_origin)
-        half = np.einsum("sij,sj->si", frames, self._shape_offset)
+        """Indices of the pairs whose bounds are within the activation distance, shape (k,).
+
+        Also leaves the world pose of every shape, shape (n, 4, 4), in `self.world_poses`.
+        """
+        placements = self.pom.tree.robot.data.oMf
+        frames = np.array([placements[i].homogeneous for i in self._frame_ids])
+        world = np.matmul(frames[self._shape_frame], self._locals)
+        self.world_poses = world
+        center = world[:, :3, 3]
+        half = np.einsum("sij,sj->si", world[:, :3, :3], self._half_segment)
         seg_center, seg_half = center[self._segment], half[self._segment]
         rel = center[self._ball] - seg_center
-        along = np.einsum("ki,ki->k", rel, seg_half) / np.maximum(np.einsum("ki,ki->k", seg_half, seg_half), 1e-12)
-        closest = seg_center + np.clip(along, -1.0, 1.0)[:, None] * seg_half
-        gaps = np.linalg.norm(center[self._ball] - closest, axis=1) - self._reach
-        if len(self._box_pairs):
-            local = np.einsum("kij,ki->kj", self._box_rotation, center[self._box_other] - self._box_origin)
-            outside = np.maximum(np.abs(local) - self._box_half, 0.0)
-            gaps[self._box_pairs] = np.linalg.norm(outside, axis=1) - self._box_reach
-        self._carriers = frames
-        return np.flatnonzero(gaps < 0.0)
+        along = np.einsum("ki,ki->k", rel, seg_half) * self._inverse_length2
+        rel -= np.minimum(np.maximum(along, -1.0), 1.0)[:, None] * seg_half
+        near = self._general[np.einsum("ki,ki->k", rel, rel) < self._reach2]
+        if not len(self._box_pairs):
+            return near
+        local = np.einsum("kij,ki->kj", self._box_rotation, center[self._box_other] - self._box_origin)
+        outside = np.maximum(np.abs(local) - self._box_half, 0.0)
+        near_box = self._box_pairs[np.einsum("ki,ki->k", outside, outside) < self._box_reach2]
+        return np.concatenate([near, near_box])
 
     def proximities(self) -> list[Proximity]:
         """All checked pairs closer than the activation distance, at the tree's current state."""
         found = []
         candidates = self.candidates()
-        carriers = self._carriers
+        world = self.world_poses
         for k in candidates:
             a, b, compute = self._pairs[k]
-            for shape, i in ((a, self._pair_a[k]), (b, self._pair_b[k])):
-                rotation = carriers[i, :, :3] @ shape.local[:3, :3]
-                shape.transform.setRotation(rotation)
-                shape.transform.setTranslation(carriers[i] @ shape.local[:, 3])
-            self._result.clear()
-            distance = compute(a.transform, b.transform, self._request, self._result)
+            pose_a, pose_b = world[self._pair_a[k]], world[self._pair_b[k]]
+            a.transform.setRotation(pose_a[:3, :3])
+            a.transform.setTranslation(pose_a[:3, 3])
+            b.transform.setRotation(pose_b[:3, :3])
+            b.transform.setTranslation(pose_b[:3, 3])
+            result = self._result
+            result.clear()
+            distance = compute(a.transform, b.transform, self._request, result)
             if distance < self.activation:
                 found.append(
-                    Proximity(a, b, distance, self._result.getNearestPoint1(), self._result.getNearestPoint2(),
-                              -np.asarray(self._result.normal))
+                    Proximity(a, b, distance, result.getNearestPoint1(), result.getNearestPoint2(), -result.normal)
                 )
         return found
 

@@ -12,9 +12,11 @@ limits are never exceeded.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.linalg.lapack import dposv
 
 from tutelage.control.collision import CollisionAvoidance
 from tutelage.control.tasks import Task
@@ -110,7 +112,11 @@ class NullSpaceIK:
         self.lower, self.upper = tree.robot.lower, tree.robot.upper
 
     def step(self, q: np.ndarray, goals: list[Goal]) -> StepReport:
-        """Evaluate the goals at `q`, shape (nv,), and return the next configuration."""
+        """Evaluate the goals at `q`, shape (nv,), and return the next configuration.
+
+        Uses J# de + (I - J# J) n = W^-1 J^T (J W^-1 J^T + lambda I)^-1 (de - J n) + n,
+        with n the null-space step, so a single small symmetric solve does it all.
+        """
         tree = self.tree
         tree.update(q)
         errors: dict[str, float] = {}
@@ -118,25 +124,30 @@ class NullSpaceIK:
         for goal in goals:
             value, jacobian = goal.task.evaluate(tree)
             delta = goal.task.difference(goal.target, value)
-            errors[goal.task.name] = float(np.sqrt(delta @ delta))
-            rows.append(goal.weight * jacobian)
-            deltas.append(goal.weight * delta)
-        grad = self.joint_limit_gain * self.limits.gradient(q)
-        closest = np.inf
+            errors[goal.task.name] = math.sqrt(float(delta @ delta))
+            if goal.weight != 1.0:
+                jacobian, delta = goal.weight * jacobian, goal.weight * delta
+            rows.append(jacobian)
+            deltas.append(delta)
+        grad = self.limits.gradient(q)
+        grad *= self.joint_limit_gain
+        closest = math.inf
         if self.collision is not None:
             collision_grad, closest = self.collision.gradient()
-            grad = grad + self.collision_gain * collision_grad
+            grad += self.collision_gain * collision_grad
         null_step = -self.w_inv * grad
         if rows:
-            jac = np.vstack(rows)
+            jac = np.concatenate(rows)
             w_jt = self.w_inv[:, None] * jac.T
             gram = jac @ w_jt
-            gram[np.diag_indices_from(gram)] += self.damping
-            pinv = np.linalg.solve(gram, w_jt.T).T
-            dq = pinv @ np.concatenate(deltas) + null_step - pinv @ (jac @ null_step)
+            gram.flat[:: len(gram) + 1] += self.damping
+            _, y, info = dposv(gram, np.concatenate(deltas) - jac @ null_step, lower=1, overwrite_a=1, overwrite_b=1)
+            if info != 0:
+                raise np.linalg.LinAlgError(f"damped task Gram matrix is not positive definite (LAPACK info {info})")
+            dq = w_jt @ y + null_step
         else:
             dq = null_step
-        ratio = np.max(np.abs(dq) / self.max_step)
+        ratio = float(np.max(np.abs(dq) / self.max_step))
         scale = 1.0 if ratio <= 1.0 else 1.0 / ratio
-        q_next = np.clip(q + scale * dq, self.lower, self.upper)
+        q_next = np.minimum(np.maximum(q + scale * dq, self.lower), self.upper)
         return StepReport(q_next, errors, scale, closest)

@@ -25,6 +25,12 @@ def _unit(v: np.ndarray | tuple[float, float, float]) -> np.ndarray:
     return v / np.linalg.norm(v)
 
 
+def _relative_angular(tree: KinematicTree, frame: str, relative_to: str) -> np.ndarray:
+    """Angular Jacobian of `frame` relative to `relative_to`, (3, nv), in world coordinates."""
+    dw = tree.jacobian(frame)[3:]
+    return dw if relative_to == WORLD else dw - tree.jacobian(relative_to)[3:]
+
+
 def _rows(components: str) -> np.ndarray:
     if not components or any(c not in _AXES for c in components) or len(set(components)) != len(components):
         raise ValueError(f"components must be a selection of 'xyz' without repeats, got {components!r}")
@@ -46,6 +52,7 @@ class Task(ABC):
     name: str
     dim: int
     periodic: np.ndarray
+    wraps: bool = False
 
     @abstractmethod
     def evaluate(self, tree: KinematicTree) -> tuple[np.ndarray, np.ndarray]:
@@ -61,8 +68,8 @@ class Task(ABC):
 
     def difference(self, target: np.ndarray, value: np.ndarray) -> np.ndarray:
         """target - value, shape (dim,), periodic coordinates wrapped to [-pi, pi)."""
-        delta = np.asarray(target, dtype=float) - value
-        if self.periodic.any():
+        delta = target - value
+        if self.wraps:
             delta = np.where(self.periodic, (delta + np.pi) % (2.0 * np.pi) - np.pi, delta)
         return delta
 
@@ -143,7 +150,7 @@ class Inclination(Task):
         sin = math.sqrt(float(n @ n))
         if sin < 1e-9:
             return value, np.zeros((1, tree.robot.nv))
-        dw = tree.jacobian(self.frame)[3:] - tree.jacobian(self.relative_to)[3:]
+        dw = _relative_angular(tree, self.frame, self.relative_to)
         return value, -((n / sin) @ dw)[None, :]
 
 
@@ -159,6 +166,7 @@ class Polar(Task):
         self.axis = _unit(axis)
         self.dim = 2
         self.periodic = np.array([False, True])
+        self.wraps = True
         self.name = f"polar({frame}@{relative_to})"
 
     def frames(self) -> tuple[str, ...]:
@@ -177,7 +185,7 @@ class Polar(Task):
         value = np.array([math.atan2(rho, uz), math.atan2(uy, ux)])
         if rho < 1e-9:
             return value, np.zeros((2, tree.robot.nv))
-        dw = tree.jacobian(self.frame)[3:] - tree.jacobian(self.relative_to)[3:]
+        dw = _relative_angular(tree, self.frame, self.relative_to)
         du = -rb.T @ skew(a_world) @ dw
         d_polar = np.array([ux * uz / rho, uy * uz / rho, -rho]) / (rho2 + uz * uz)
         d_azimuth = np.array([-uy, ux, 0.0]) / rho2
@@ -197,6 +205,7 @@ class Orientation(Task):
         self.rows = _rows(components)
         self.dim = len(self.rows)
         self.periodic = np.ones(self.dim, dtype=bool)
+        self.wraps = True
         self.name = f"orientation({frame}@{relative_to})"
 
     def frames(self) -> tuple[str, ...]:
@@ -230,7 +239,7 @@ class Orientation(Task):
                 [0.0, sa, ca * cb],
             ]
         )
-        dw = r1.T @ (tree.jacobian(self.frame)[3:] - tree.jacobian(self.relative_to)[3:])
+        dw = r1.T @ _relative_angular(tree, self.frame, self.relative_to)
         return angles[self.rows], np.linalg.solve(rates, dw)[self.rows]
 
 

@@ -88,26 +88,32 @@ class Node:
     Attributes:
         parent: WORLD, a robot frame name or another node's name.
         local: placement in the parent frame, shape (4, 4).
+        frame_id: the Pinocchio frame that mirrors this node (see `KinematicTree`).
     """
 
     parent: str
     local: np.ndarray
+    frame_id: int
 
 
 class KinematicTree:
     """Robot links and rigid nodes in one tree; poses and Jacobians of any frame.
 
-    Call `update(q)` after the robot's configuration changes; poses and Jacobians are
-    then computed on demand and cached until the next `update` or structural change.
+    The logical tree is `nodes` (each with a parent and a local placement). Every node
+    is mirrored by an operational frame of the robot's Pinocchio model, attached to the
+    joint its chain hangs from (joint 0 for the world) at the chain's composed
+    placement, so that Pinocchio computes the poses and Jacobians of robot links and
+    nodes alike in one pass. Structural changes re-flatten the affected chains.
+
+    Call `update(q)` after the robot's configuration changes.
     """
 
     def __init__(self, robot: RobotKinematics) -> None:
         self.robot = robot
         self.nodes: dict[str, Node] = {}
         self.q = robot.description.rest_vector(robot.joint_names)
+        self._spare_frames: list[int] = []
         self._pose_cache: dict[str, np.ndarray] = {}
-        self._jacobian_cache: dict[str, np.ndarray] = {}
-        self._zero_jacobian = np.zeros((6, robot.nv))
         self.update(self.q)
 
     # -- structure -----------------------------------------------------------------------
@@ -121,16 +127,24 @@ class KinematicTree:
         if self.has(name):
             raise ValueError(f"frame {name!r} is already in the tree")
         self._require(parent)
-        self.nodes[name] = Node(parent, np.array(local, dtype=float))
-        self._invalidate()
+        if self._spare_frames:
+            frame_id = self._spare_frames.pop()
+        else:
+            model = self.robot.model
+            frame_id = model.addFrame(pin.Frame(f"node:{len(model.frames)}", 0, 0, pin.SE3.Identity(), pin.FrameType.OP_FRAME))
+            self.robot.data = model.createData()
+            self.update(self.q)
+        self.nodes[name] = Node(parent, np.array(local, dtype=float), frame_id)
+        self._flatten(name)
 
     def remove(self, name: str) -> None:
         """Remove node `name` and every node below it."""
-        self._node(name)
-        for child in [n for n, node in self.nodes.items() if node.parent == name]:
+        node = self._node(name)
+        for child in self.children(name):
             self.remove(child)
         del self.nodes[name]
-        self._invalidate()
+        self._spare_frames.append(node.frame_id)
+        self._pose_cache.clear()
 
     def reparent(self, name: str, parent: str) -> None:
         """Make `parent` the parent of node `name`, keeping the node's world pose."""
@@ -144,16 +158,20 @@ class KinematicTree:
         world_pose = self.pose(name)
         node.parent = parent
         node.local = inverse(self.pose(parent)) @ world_pose
-        self._invalidate()
+        self._flatten(name)
 
     def set_world_pose(self, name: str, pose: np.ndarray) -> None:
         """Place node `name` so that its world pose is `pose`, shape (4, 4); its parent stays."""
         node = self._node(name)
         node.local = inverse(self.pose(node.parent)) @ pose
-        self._invalidate()
+        self._flatten(name)
 
     def parent(self, name: str) -> str:
         return self._node(name).parent
+
+    def children(self, name: str) -> list[str]:
+        """The nodes directly below `name`."""
+        return [n for n, node in self.nodes.items() if node.parent == name]
 
     def root(self, name: str) -> str:
         """The robot frame or WORLD from which the chain of `name` hangs."""
@@ -164,27 +182,29 @@ class KinematicTree:
     # -- kinematics ----------------------------------------------------------------------
 
     def update(self, q: np.ndarray) -> None:
-        """Set the robot's configuration, shape (nv,), and recompute its kinematics."""
+        """Set the robot's configuration, shape (nv,), and recompute all frames."""
         self.q = np.asarray(q, dtype=float)
         model, data = self.robot.model, self.robot.data
         pin.computeJointJacobians(model, data, self.q)
         pin.updateFramePlacements(model, data)
-        self._invalidate()
+        self._pose_cache.clear()
+
+    def frame_id(self, name: str) -> int:
+        """The Pinocchio frame of a robot frame or node (not of WORLD)."""
+        node = self.nodes.get(name)
+        if node is not None:
+            return node.frame_id
+        if not self.robot.has_frame(name):
+            raise KeyError(f"no frame {name!r} in the kinematic tree (robot links, objects, feature points)")
+        return self.robot.frame_id(name)
 
     def pose(self, name: str) -> np.ndarray:
         """World pose of frame `name`, shape (4, 4)."""
         cached = self._pose_cache.get(name)
-        if cached is not None:
-            return cached
-        if name == WORLD:
-            pose = np.eye(4)
-        elif name in self.nodes:
-            node = self.nodes[name]
-            pose = self.pose(node.parent) @ node.local
-        else:
-            pose = self.robot.data.oMf[self.robot.frame_id(name)].homogeneous
-        self._pose_cache[name] = pose
-        return pose
+        if cached is None:
+            cached = np.eye(4) if name == WORLD else self.robot.data.oMf[self.frame_id(name)].homogeneous
+            self._pose_cache[name] = cached
+        return cached
 
     def position(self, name: str) -> np.ndarray:
         """World position of frame `name`'s origin, shape (3,)."""
@@ -192,21 +212,9 @@ class KinematicTree:
 
     def jacobian(self, name: str) -> np.ndarray:
         """Jacobian of frame `name`, shape (6, nv): origin velocity and angular velocity in world."""
-        cached = self._jacobian_cache.get(name)
-        if cached is not None:
-            return cached
-        root = self.root(name)
-        if root == WORLD:
-            jac = self._zero_jacobian
-        elif root == name:
-            jac = pin.getFrameJacobian(
-                self.robot.model, self.robot.data, self.robot.frame_id(name), pin.LOCAL_WORLD_ALIGNED
-            )
-        else:
-            jac = self.jacobian(root).copy()
-            jac[:3] -= skew(self.position(name) - self.position(root)) @ jac[3:]
-        self._jacobian_cache[name] = jac
-        return jac
+        if name == WORLD:
+            return np.zeros((6, self.robot.nv))
+        return pin.getFrameJacobian(self.robot.model, self.robot.data, self.frame_id(name), pin.LOCAL_WORLD_ALIGNED)
 
     def point_jacobian(self, name: str, point: np.ndarray) -> np.ndarray:
         """Translational Jacobian, shape (3, nv), of a world point (3,) rigidly moving with frame `name`."""
@@ -215,9 +223,22 @@ class KinematicTree:
 
     # -- internals -----------------------------------------------------------------------
 
-    def _invalidate(self) -> None:
+    def _flatten(self, name: str) -> None:
+        """Mirror node `name` (and the nodes below it) as frames on the joint its chain hangs from."""
+        node = self.nodes[name]
+        model = self.robot.model
+        if node.parent == WORLD:
+            joint, placement, parent_frame = 0, pin.SE3(node.local), 0
+        else:
+            parent_frame = self.frame_id(node.parent)
+            carrier = model.frames[parent_frame]
+            joint, placement = carrier.parentJoint, carrier.placement * pin.SE3(node.local)
+        frame = model.frames[node.frame_id]
+        frame.parentJoint, frame.parentFrame, frame.placement = joint, parent_frame, placement
+        pin.updateFramePlacement(model, self.robot.data, node.frame_id)
         self._pose_cache.clear()
-        self._jacobian_cache.clear()
+        for child in self.children(name):
+            self._flatten(child)
 
     def _node(self, name: str) -> Node:
         try:

@@ -12,7 +12,7 @@ import math
 
 import numpy as np
 
-from tutelage.control.tasks import Gaze, Inclination, Orientation, Position, Posture
+from tutelage.control.tasks import Gaze, Inclination, Orientation, Polar, Position, Posture
 from tutelage.memory.kinematic_tree import WORLD, cross, inverse
 from tutelage.memory.pom import PersistentObjectMemory, feature_frame
 from tutelage.sequencing.primitive import AttractorPrimitive, Primitive, RobotContext, Status, TaskGoal
@@ -221,27 +221,58 @@ class MoveFeature(AttractorPrimitive):
 
 
 class Release(AttractorPrimitive):
-    """Open the hand, leave the object on `onto` (world or an object), back the hand away."""
+    """Open the hand on `side` and back it away, leaving its object on `onto` (world or an object).
+
+    Every held object is held still in the world meanwhile: the released one until the
+    arm has settled and the hand opens, the ones in other hands until the hand is back
+    (so that what the released object rests on does not move under it). The hand then
+    backs away `retreat` metres along its palm normal, in the world frame.
+    """
+
+    settle_time = 0.3
 
     def __init__(self, side: str, onto: str = WORLD, retreat: float = 0.08) -> None:
         super().__init__()
         self.side, self.onto, self.retreat = side, onto, retreat
         self.name = f"release {side} hand onto {onto}"
         self.obj: str | None = None
+        self._open_at: float | None = None
+        self._holds: dict[str, list] = {}
 
-    def plan(self, ctx: RobotContext) -> list[list[TaskGoal]]:
+    def start(self, ctx: RobotContext) -> None:
         self.obj = ctx.pom.held_by(self.side)
         if self.obj is None:
             raise ValueError(f"the {self.side} hand holds nothing to release")
-        ctx.hands.open(self.side)
-        ctx.pom.release(self.obj, onto=self.onto)
-        if ctx.collision is not None:
-            ctx.collision.refresh()
-        target = grasp_target_frame(self.obj, self.side)
-        return [_hand_goals(ctx, self.side, target, np.array([0.0, 0.0, -self.retreat]), tolerance=0.015)]
+        self._open_at = ctx.time + self.settle_time
+        held = [n for n in ctx.pom.objects if ctx.pom.holder(n) is not None]
+        self._holds = {n: [Position(feature_frame(n, "bottom")), Orientation(n)] for n in held}
+        for tasks in self._holds.values():
+            for task in tasks:
+                ctx.controller.pursue(task, task.value(ctx.pom.tree))
+
+    def tick(self, ctx: RobotContext) -> Status:
+        if self._open_at is not None:
+            if ctx.time < self._open_at:
+                return Status.RUNNING
+            self._open_at = None
+            ctx.controller.drop(*(task.name for task in self._holds.pop(self.obj)))
+            ctx.hands.open(self.side)
+            ctx.pom.release(self.obj, onto=self.onto)
+            if ctx.collision is not None:
+                ctx.collision.refresh()
+            super().start(ctx)
+        return super().tick(ctx)
+
+    def plan(self, ctx: RobotContext) -> list[list[TaskGoal]]:
+        grasp = ctx.pom.robot.description.hand(self.side).grasp_frame
+        pose = ctx.pom.pose(grasp)
+        back = TaskGoal(Position(grasp), pose[:3, 3] - self.retreat * pose[:3, 2], tolerance=0.015)
+        facing = Polar(grasp, (0, 0, 1))
+        return [[back, TaskGoal(facing, facing.value(ctx.pom.tree), tolerance=0.1, max_speed=1.0)]]
 
     def finish(self, ctx: RobotContext) -> Status:
         status = super().finish(ctx)
+        ctx.controller.drop(*(task.name for tasks in self._holds.values() for task in tasks))
         ctx.pom.tree.remove(grasp_target_frame(self.obj, self.side))
         if ctx.collision is not None:
             ctx.collision.unignore(f"{self.side}_hand", self.obj)

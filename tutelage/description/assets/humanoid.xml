@@ -121,6 +121,8 @@
   </worldbody>
 
   <contact>
+    <exclude body1="l_shoulder_pitch_link" body2="l_upper_arm"/>
+    <exclude body1="r_shoulder_pitch_link" body2="r_upper_arm"/>
     <exclude body1="l_upper_arm" body2="l_forearm"/>
     <exclude body1="r_upper_arm" body2="r_forearm"/>
     <exclude body1="l_forearm" body2="l_hand"/>

@@ -1,0 +1,169 @@
+"""Null-space IK (eq. 13): convergence, null-space independence, limits, unreachable targets."""
+
+import numpy as np
+import pytest
+
+from tutelage.control.attractor import Attractor
+from tutelage.control.collision import CollisionAvoidance
+from tutelage.control.controller import TaskController
+from tutelage.control.ik import Goal, NullSpaceIK
+from tutelage.control.tasks import Position, Posture
+from tutelage.description.robot import builtin_humanoid
+from tutelage.memory.pom import PersistentObjectMemory, StaticElement
+from tutelage.description.objects import Part
+from tutelage.scenarios.scene import stacking_scene
+
+DT = 0.01
+
+
+def _pom() -> PersistentObjectMemory:
+    table = np.eye(4)
+    table[:3, 3] = [0.62, 0.0, 0.36]
+    pom = PersistentObjectMemory(
+        builtin_humanoid(), stacking_scene(0).objects, static=[StaticElement("table", Part("box", (0.375, 0.65, 0.36)), table)]
+    )
+    return pom
+
+
+def _run(ik: NullSpaceIK, q: np.ndarray, goals: list[Goal], steps: int):
+    history = []
+    for _ in range(steps):
+        report = ik.step(q, goals)
+        q = report.q
+        history.append(report)
+    return q, history
+
+
+def test_reaches_a_reachable_hand_target():
+    pom = _pom()
+    ik = NullSpaceIK(pom.tree, DT)
+    target = np.array([0.45, 0.15, 0.95])
+    q, _ = _run(ik, pom.tree.q.copy(), [Goal(Position("l_grasp"), target)], 400)
+    pom.tree.update(q)
+    assert np.linalg.norm(pom.tree.position("l_grasp") - target) < 1e-4
+
+
+def test_null_space_term_does_not_disturb_the_task():
+    """With and without the secondary cost the task moves identically to first order: J dq_null = 0."""
+    pom = _pom()
+    rng = np.random.default_rng(0)
+    lo, hi = pom.robot.lower, pom.robot.upper
+    task = Position("l_grasp")
+    for _ in range(5):
+        q = rng.uniform(lo + 0.02 * (hi - lo), hi - 0.02 * (hi - lo))
+        q[[0, 1]] = 0.0
+        pom.tree.update(q)
+        goal = Goal(task, task.value(pom.tree) + rng.normal(0, 0.005, 3))
+        plain = NullSpaceIK(pom.tree, DT, max_speed=100.0, joint_limit_gain=0.0, damping=1e-9)
+        with_null = NullSpaceIK(pom.tree, DT, max_speed=100.0, joint_limit_gain=5.0, damping=1e-9)
+        dq_plain = plain.step(q, [goal]).q - q
+        dq_null = with_null.step(q, [goal]).q - q
+        pom.tree.update(q)
+        jac = task.jacobian(pom.tree)
+        assert np.abs(dq_null - dq_plain).max() > 1e-4, "the null-space term is active"
+        np.testing.assert_allclose(jac @ dq_null, jac @ dq_plain, atol=1e-7)
+
+
+def test_joint_limits_and_speed_limits_are_never_exceeded():
+    pom = _pom()
+    ik = NullSpaceIK(pom.tree, DT, max_speed=1.5)
+    names = pom.robot.joint_names
+    posture = Posture(list(range(len(names))), len(names))
+    beyond = pom.robot.upper + 1.0
+    q = pom.tree.q.copy()
+    for report in _run(ik, q, [Goal(posture, beyond)], 300)[1]:
+        assert np.all(report.q <= pom.robot.upper) and np.all(report.q >= pom.robot.lower)
+        assert np.all(np.abs(report.q - q) <= 1.5 * DT + 1e-12)
+        q = report.q
+    np.testing.assert_allclose(q, pom.robot.upper, atol=1e-9)
+
+
+def test_unreachable_target_converges_to_nearest_pose_without_nan():
+    pom = _pom()
+    ik = NullSpaceIK(pom.tree, DT)
+    shoulder = pom.tree.position("l_shoulder_pitch_link")
+    far = shoulder + np.array([2.0, 0.0, 0.0])
+    q, history = _run(ik, pom.tree.q.copy(), [Goal(Position("l_grasp"), far)], 600)
+    assert np.all(np.isfinite(q))
+    pom.tree.update(q)
+    hand = pom.tree.position("l_grasp")
+    reach = np.linalg.norm(hand - shoulder)
+    assert hand[0] > shoulder[0] + 0.9 * reach, "the arm stretches towards the target"
+    errors = [r.errors["l_grasp@world"] for r in history]
+    assert errors[-1] == pytest.approx(errors[-50], abs=1e-3), "the error has stopped shrinking"
+
+
+def test_attractor_converges_smoothly_within_its_speed_bound():
+    task = Posture([0], 1)
+    attractor = Attractor(task, np.zeros(1), np.ones(1), omega=4.0, max_speed=0.5)
+    values, speeds = [], []
+    for _ in range(400):
+        values.append(attractor.step(DT)[0])
+        speeds.append(attractor.velocity[0])
+    assert np.all(np.diff(values) >= -1e-12), "monotone: a critically damped attractor does not overshoot"
+    assert max(speeds) <= 0.5 + 1e-12
+    assert speeds[0] < 0.4 * max(speeds), "starts from rest and speeds up gradually"
+    assert attractor.settled(1e-3)
+
+
+def test_controller_reports_convergence_of_a_reachable_target():
+    pom = _pom()
+    controller = TaskController(NullSpaceIK(pom.tree, DT), pom.tree.q.copy())
+    task = Position("r_grasp")
+    target = np.array([0.42, -0.12, 0.92])
+    controller.pursue(task, target, tolerance=0.002)
+    for _ in range(500):
+        controller.step()
+        if controller.converged(task.name):
+            break
+    assert controller.converged(task.name)
+
+
+def test_collision_avoidance_pushes_an_elbow_away_from_the_torso():
+    pom = _pom()
+    collision = CollisionAvoidance(pom, activation=0.05)
+    ik = NullSpaceIK(pom.tree, DT, collision=collision, collision_gain=1.0, joint_limit_gain=0.0)
+    q = pom.tree.q.copy()
+    q[pom.robot.joint_index("l_shoulder_pitch")] = -0.4
+    q[pom.robot.joint_index("l_shoulder_roll")] = -0.45
+    q[pom.robot.joint_index("l_elbow")] = -1.7
+    pom.tree.update(q)
+    task = Position("l_grasp")
+    goal = Goal(task, task.value(pom.tree))
+
+    def torso_gap() -> float:
+        pom.tree.update(q)
+        gaps = [p.distance for p in collision.proximities() if {p.a.name, p.b.name} & {"torso"} and p.a.owner != p.b.owner]
+        return min(gaps) if gaps else np.inf
+
+    start = torso_gap()
+    assert start < 0.0, "the elbow starts inside the torso's activation zone"
+    for _ in range(200):
+        q = ik.step(q, [goal]).q
+    assert torso_gap() > start + 0.01
+    pom.tree.update(q)
+    np.testing.assert_allclose(task.value(pom.tree), goal.target, atol=1e-3)
+
+
+def test_broad_phase_never_misses_a_near_pair():
+    pom = _pom()
+    on_table = np.eye(4)
+    on_table[:3, 3] = [0.45, 0.2, 0.72]
+    pom.observe("red", on_table, 0.0)
+    pom.attach("red", to="left")
+    collision = CollisionAvoidance(pom, activation=0.05)
+    rng = np.random.default_rng(1)
+    for _ in range(40):
+        q = rng.uniform(pom.robot.lower, pom.robot.upper)
+        pom.tree.update(q)
+        candidates = set(collision.candidates().tolist())
+        world = collision.world_poses
+        for k, (a, b, compute) in enumerate(collision._pairs):
+            ia, ib = collision._pair_a[k], collision._pair_b[k]
+            for shape, pose in ((a, world[ia]), (b, world[ib])):
+                shape.transform.setRotation(pose[:3, :3])
+                shape.transform.setTranslation(pose[:3, 3])
+            collision._result.clear()
+            distance = compute(a.transform, b.transform, collision._request, collision._result)
+            if distance < collision.activation:
+                assert k in candidates, f"{a.name}-{b.name} at {distance:.3f} m was culled"

@@ -1,0 +1,108 @@
+"""The Persistent Object Memory: objects enter through sensors, the body schema re-parents them."""
+
+import numpy as np
+import pytest
+
+from tutelage.control.tasks import Position
+from tutelage.description.robot import builtin_humanoid
+from tutelage.memory.kinematic_tree import WORLD
+from tutelage.memory.pom import PersistentObjectMemory, confidence
+from tutelage.scenarios.scene import stacking_scene
+
+
+def _pose(x, y, z):
+    t = np.eye(4)
+    t[:3, 3] = [x, y, z]
+    return t
+
+
+@pytest.fixture()
+def pom() -> PersistentObjectMemory:
+    memory = PersistentObjectMemory(builtin_humanoid(), known_objects=stacking_scene(0).objects)
+    q = memory.tree.q.copy()
+    memory.set_joint_positions(q, 0.0)
+    memory.observe("red", _pose(0.45, 0.2, 0.72), 0.0)
+    memory.observe("green", _pose(0.45, -0.1, 0.72), 0.0)
+    return memory
+
+
+def test_objects_enter_only_when_sensed(pom: PersistentObjectMemory):
+    fresh = PersistentObjectMemory(builtin_humanoid(), known_objects=stacking_scene(0).objects)
+    assert fresh.objects == {}
+    with pytest.raises(KeyError, match="no frame 'red' in the kinematic tree"):
+        fresh.pose("red")
+    with pytest.raises(KeyError, match="not among the known objects"):
+        fresh.observe("teapot", np.eye(4), 0.0)
+    np.testing.assert_allclose(pom.pose("red.top")[:3, 3], [0.45, 0.2, 0.72 + 0.08])
+
+
+def test_attach_keeps_the_world_pose_and_moves_with_the_hand(pom: PersistentObjectMemory):
+    before = pom.pose("red").copy()
+    pom.attach("red", to="left")
+    assert pom.tree.parent("red") == "l_grasp" and pom.holder("red") == "left"
+    np.testing.assert_allclose(pom.pose("red"), before, atol=1e-12)
+    q = pom.tree.q.copy()
+    q[pom.robot.joint_index("l_elbow")] -= 0.3
+    pom.set_joint_positions(q, 0.1)
+    grasp = pom.pose("l_grasp")
+    relative = np.linalg.inv(grasp) @ pom.pose("red")
+    pom.set_joint_positions(pom.tree.q * 0.9, 0.2)
+    np.testing.assert_allclose(np.linalg.inv(pom.pose("l_grasp")) @ pom.pose("red"), relative, atol=1e-12)
+
+
+def test_release_onto_another_object_makes_it_a_child(pom: PersistentObjectMemory):
+    pom.attach("red", to="left")
+    pom.release("red", onto="green")
+    assert pom.tree.parent("red") == "green" and pom.holder("red") is None
+    green = pom.pose("green").copy()
+    red = pom.pose("red").copy()
+    pom.observe("green", green @ _pose(0.05, 0.0, 0.0), 1.0)
+    np.testing.assert_allclose(pom.pose("red")[:3, 3], red[:3, 3] + [0.05, 0, 0], atol=1e-12)
+
+
+def test_attach_errors_name_what_is_wrong(pom: PersistentObjectMemory):
+    pom.attach("red", to="left")
+    with pytest.raises(ValueError, match="cannot attach 'red' to the right hand: the left hand already holds it"):
+        pom.attach("red", to="right")
+    with pytest.raises(ValueError, match="cannot attach 'green' to the left hand: it already holds 'red'"):
+        pom.attach("green", to="left")
+    with pytest.raises(KeyError, match="robot has no hand 'middle'"):
+        pom.attach("green", to="middle")
+    with pytest.raises(KeyError, match="no object 'blue'"):
+        pom.attach("blue", to="right")
+    with pytest.raises(KeyError, match="no frame 'nowhere'"):
+        pom.tree.add("x", "nowhere", np.eye(4))
+    with pytest.raises(KeyError, match="no frame 'green.side'"):
+        pom.tree.pose("green.side")
+
+
+def _moving_joints(pom: PersistentObjectMemory, task: Position) -> set[str]:
+    jac = task.jacobian(pom.tree)
+    return {name for name, column in zip(pom.robot.joint_names, jac.T) if np.abs(column).max() > 1e-9}
+
+
+def test_a_task_on_objects_moves_whatever_chain_carries_them(pom: PersistentObjectMemory):
+    """Paper Fig. 8: L1 in the left hand, L2 on the table -> only the left arm; both held -> both arms."""
+    task = Position("red.bottom", relative_to="green.top")
+    left = set(pom.robot.description.hand("left").arm_joints)
+    right = set(pom.robot.description.hand("right").arm_joints)
+    assert _moving_joints(pom, task) == set()
+    pom.attach("red", to="left")
+    assert _moving_joints(pom, task) == left
+    pom.attach("green", to="right")
+    assert _moving_joints(pom, task) == left | right
+    pom.release("red", onto="green")
+    assert _moving_joints(pom, task) == set(), "red resting on green moves with it: no relative motion"
+    pom.release("green", onto=WORLD)
+    assert _moving_joints(pom, Position("green.top")) == set()
+
+
+def test_confidence_follows_equation_1(pom: PersistentObjectMemory):
+    assert confidence(0.0) > 0.999
+    assert 0.99 < confidence(5.0) < 0.995
+    assert confidence(7.5) == pytest.approx(0.5)
+    assert confidence(10.0) < 0.01
+    pom.set_joint_positions(pom.tree.q, 7.5)
+    assert pom.confidence("red") == pytest.approx(0.5)
+    pom.observe("red", pom.pose("red"), 7.5)
+    assert pom.confidence("red") > 0.999
