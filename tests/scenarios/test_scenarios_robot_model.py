@@ -60,6 +60,7 @@ def test_optical_frame_matches_the_rendering_camera(models):
     camera_rotation = world.data.cam_xmat[cam].reshape(3, 3)
     np.testing.assert_allclose(optical.position, world.data.cam_xpos[cam], atol=1e-12)
     np.testing.assert_allclose(optical.rotation, camera_rotation @ np.diag([1.0, -1.0, -1.0]), atol=1e-9)
+    assert world.model.cam_fovy[cam] == description.head.fovy_deg
 
 
 def test_collision_geometry_agrees(models):

@@ -49,12 +49,14 @@ class HeadDescription:
         pan_joint, tilt_joint: joint names.
         camera: the MJCF camera used for rendering.
         optical_frame: the MJCF site at the camera, z forward, x right, y down.
+        fovy_deg: the camera's vertical field of view [deg], as in the model file.
     """
 
     pan_joint: str
     tilt_joint: str
     camera: str
     optical_frame: str
+    fovy_deg: float = 70.0
 
 
 @dataclass(frozen=True)

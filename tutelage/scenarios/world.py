@@ -95,6 +95,7 @@ class World:
         self._ctrl_index = np.array([actuator_joint[m.joint(n).id] for n in self.joint_names])
         self._body = {name: m.body(name).id for name in scene.objects}
         self._held: dict[str, str | None] = {side: None for side in robot.hands}
+        self._renderers: dict[tuple[int, int], mujoco.Renderer] = {}
         rest = robot.rest_vector(self.joint_names)
         self.data.qpos[self._qpos_index] = rest
         self.data.ctrl[self._ctrl_index] = rest
@@ -158,6 +159,25 @@ class World:
             if bodies == ids:
                 return True
         return False
+
+    def render(self, camera: str, width: int = 320, height: int = 240) -> tuple[np.ndarray, np.ndarray]:
+        """Render a camera of the world: colour (height, width, 3) uint8 and depth (height, width) [m].
+
+        Depth is the distance along the camera axis. Shadows and reflections are off
+        (they cost most of the software renderer's time and do not help perception).
+        """
+        renderer = self._renderers.get((width, height))
+        if renderer is None:
+            renderer = self._renderers[(width, height)] = mujoco.Renderer(self.model, height, width)
+        renderer.update_scene(self.data, camera=camera)
+        renderer.scene.flags[mujoco.mjtRndFlag.mjRND_SHADOW] = 0
+        renderer.scene.flags[mujoco.mjtRndFlag.mjRND_REFLECTION] = 0
+        rgb = renderer.render().copy()
+        renderer.enable_depth_rendering()
+        renderer.update_scene(self.data, camera=camera)
+        depth = renderer.render().copy()
+        renderer.disable_depth_rendering()
+        return rgb, depth
 
     def held_object(self, side: str) -> str | None:
         """The object the hand on `side` holds, or None."""
@@ -267,6 +287,7 @@ def _compose(robot: RobotDescription, scene: SceneDescription, timestep: float) 
     spec.option.cone = mujoco.mjtCone.mjCONE_ELLIPTIC
     spec.visual.headlight.ambient = [0.35, 0.35, 0.35]
     spec.visual.quality.shadowsize = 0
+    spec.visual.quality.offsamples = 0
     world = spec.worldbody
     world.add_geom(name="floor", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[3, 3, 0.1], rgba=[0.42, 0.44, 0.47, 1])
     world.add_light(name="key", pos=[0.6, 0.5, 2.6], dir=[0, -0.2, -1], diffuse=[0.7, 0.7, 0.7], castshadow=False)

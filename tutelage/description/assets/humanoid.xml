@@ -68,9 +68,9 @@
                   <body name="l_hand" gravcomp="1">
                     <inertial pos="0 0 -0.07" mass="0.4" diaginertia="6e-4 6e-4 3e-4"/>
                     <joint name="l_wrist_roll" type="hinge" axis="1 0 0" range="-1.0 1.0" damping="1" armature="0.02"/>
-                    <geom name="l_palm" type="box" size="0.035 0.012 0.045" pos="0 0 -0.055" rgba="0.93 0.80 0.70 1"/>
-                    <geom name="l_fingers" type="box" size="0.033 0.010 0.035" pos="0 -0.004 -0.135" rgba="0.93 0.80 0.70 1"/>
-                    <geom name="l_thumb" type="capsule" size="0.011" fromto="0.03 0 -0.04 0.037 0 -0.10" rgba="0.93 0.80 0.70 1" contype="0" conaffinity="0"/>
+                    <geom name="l_palm" type="box" size="0.035 0.012 0.045" pos="0 0 -0.055" rgba="0.30 0.32 0.36 1"/>
+                    <geom name="l_fingers" type="box" size="0.033 0.010 0.035" pos="0 -0.004 -0.135" rgba="0.30 0.32 0.36 1"/>
+                    <geom name="l_thumb" type="capsule" size="0.011" fromto="0.03 0 -0.04 0.037 0 -0.10" rgba="0.30 0.32 0.36 1" contype="0" conaffinity="0"/>
                     <site name="l_grasp" pos="0 -0.014 -0.095" quat="0.5 0.5 0.5 -0.5" size="0.008"/>
                   </body>
                 </body>
@@ -106,9 +106,9 @@
                   <body name="r_hand" gravcomp="1">
                     <inertial pos="0 0 -0.07" mass="0.4" diaginertia="6e-4 6e-4 3e-4"/>
                     <joint name="r_wrist_roll" type="hinge" axis="1 0 0" range="-1.0 1.0" damping="1" armature="0.02"/>
-                    <geom name="r_palm" type="box" size="0.035 0.012 0.045" pos="0 0 -0.055" rgba="0.93 0.80 0.70 1"/>
-                    <geom name="r_fingers" type="box" size="0.033 0.010 0.035" pos="0 0.004 -0.135" rgba="0.93 0.80 0.70 1"/>
-                    <geom name="r_thumb" type="capsule" size="0.011" fromto="0.03 0 -0.04 0.037 0 -0.10" rgba="0.93 0.80 0.70 1" contype="0" conaffinity="0"/>
+                    <geom name="r_palm" type="box" size="0.035 0.012 0.045" pos="0 0 -0.055" rgba="0.30 0.32 0.36 1"/>
+                    <geom name="r_fingers" type="box" size="0.033 0.010 0.035" pos="0 0.004 -0.135" rgba="0.30 0.32 0.36 1"/>
+                    <geom name="r_thumb" type="capsule" size="0.011" fromto="0.03 0 -0.04 0.037 0 -0.10" rgba="0.30 0.32 0.36 1" contype="0" conaffinity="0"/>
                     <site name="r_grasp" pos="0 0.014 -0.095" quat="-0.5 0.5 -0.5 -0.5" size="0.008"/>
                   </body>
                 </body>
