@@ -60,6 +60,9 @@ class Session:
         robot: the robot's description.
         scene: the scene (table and objects with their placements).
         echo: called with every progress line (e.g. `print`); None keeps them quiet.
+
+    Observers (callables taking the session, e.g. a run recorder) are called after
+    every control period, once the sensors have reported.
     """
 
     def __init__(self, robot: RobotDescription, scene: SceneDescription, echo: Callable[[str], None] | None = print) -> None:
@@ -75,6 +78,7 @@ class Session:
         self.ctx = RobotContext(self.pom, self.controller, self.collision, WorldHands(self.world))
         self.echo = echo
         self.wall_time = 0.0
+        self.observers: list[Callable[[Session], None]] = []
         self._printed = 0
 
     def sense(self) -> None:
@@ -88,6 +92,8 @@ class Session:
         self.world.step(self.encoders.to_world_order(self.controller.q))
         self.sense()
         self.ctx.time = self.world.time
+        for observe in self.observers:
+            observe(self)
         self._flush()
 
     def run(self, primitive: Primitive, max_time: float) -> Status:
