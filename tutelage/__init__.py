@@ -5,4 +5,9 @@ reproduces them on new objects, one-handed or bimanually (after Muehlig, Gienger
 Steil 2012, "Interactive imitation learning of object movement skills").
 """
 
+import os
+
+# Headless rendering: MuJoCo picks its OpenGL back-end when it is first imported.
+os.environ.setdefault("MUJOCO_GL", "egl")
+
 __version__ = "0.1.0"

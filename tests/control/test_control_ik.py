@@ -9,20 +9,16 @@ from tutelage.control.controller import TaskController
 from tutelage.control.ik import Goal, NullSpaceIK
 from tutelage.control.tasks import Position, Posture
 from tutelage.description.robot import builtin_humanoid
-from tutelage.memory.pom import PersistentObjectMemory, StaticElement
-from tutelage.description.objects import Part
+from tutelage.architecture.session import table_element
+from tutelage.memory.pom import PersistentObjectMemory
 from tutelage.scenarios.scene import stacking_scene
 
 DT = 0.01
 
 
 def _pom() -> PersistentObjectMemory:
-    table = np.eye(4)
-    table[:3, 3] = [0.62, 0.0, 0.36]
-    pom = PersistentObjectMemory(
-        builtin_humanoid(), stacking_scene(0).objects, static=[StaticElement("table", Part("box", (0.375, 0.65, 0.36)), table)]
-    )
-    return pom
+    scene = stacking_scene(0)
+    return PersistentObjectMemory(builtin_humanoid(), scene.objects, static=[table_element(scene.table)])
 
 
 def _run(ik: NullSpaceIK, q: np.ndarray, goals: list[Goal], steps: int):

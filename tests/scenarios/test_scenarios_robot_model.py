@@ -36,7 +36,7 @@ def test_frame_placements_agree_at_random_poses(models):
     rng = np.random.default_rng(3)
     for _ in range(10):
         q = rng.uniform(robot.lower, robot.upper)
-        world.data.qpos[world._qpos_index] = q
+        world.data.qpos[world.robot_servos.qpos] = q
         mujoco.mj_kinematics(world.model, world.data)
         pin.framesForwardKinematics(robot.model, robot.data, q)
         for site in sites:

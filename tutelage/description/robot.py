@@ -89,6 +89,11 @@ class RobotDescription:
         """The rest posture as a vector ordered like `joint_names`, shape (n,)."""
         return np.array([self.rest_posture.get(name, 0.0) for name in joint_names])
 
+    def named_frames(self) -> list[str]:
+        """The frames that must exist in the model file."""
+        hands = [f for hand in self.hands.values() for f in (hand.grasp_frame, hand.body, hand.shoulder_body)]
+        return hands + [self.head.optical_frame]
+
 
 def _arm(prefix: str) -> tuple[str, ...]:
     return tuple(

@@ -20,6 +20,7 @@ import numpy as np
 import pinocchio as pin
 
 from tutelage.description.robot import RobotDescription
+from tutelage.description.tutor import TutorDescription
 
 WORLD = "world"
 
@@ -44,9 +45,13 @@ def inverse(pose: np.ndarray) -> np.ndarray:
 
 
 class RobotKinematics:
-    """The robot's Pinocchio model and collision geometry, built from its description file."""
+    """A body's Pinocchio model and collision geometry, built from its description file.
 
-    def __init__(self, description: RobotDescription) -> None:
+    The description is the robot's (`RobotDescription`) or, for the tutor's body,
+    a `TutorDescription`: anything with `mjcf_path`, `rest_vector` and `named_frames`.
+    """
+
+    def __init__(self, description: RobotDescription | TutorDescription) -> None:
         path = str(description.mjcf_path)
         self.description = description
         self.model = pin.buildModelFromMJCF(path)
@@ -58,10 +63,8 @@ class RobotKinematics:
         self.upper = self.model.upperPositionLimit.copy()
         self._frame_ids = {f.name: i for i, f in enumerate(self.model.frames)}
         self._joint_index = {name: i for i, name in enumerate(self.joint_names)}
-        for hand in description.hands.values():
-            self.frame_id(hand.grasp_frame)
-            self.frame_id(hand.body)
-        self.frame_id(description.head.optical_frame)
+        for frame in description.named_frames():
+            self.frame_id(frame)
 
     def frame_id(self, name: str) -> int:
         """Pinocchio frame index of a named body, joint or site of the robot."""

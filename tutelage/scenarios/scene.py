@@ -20,8 +20,8 @@ from tutelage.description.objects import ObjectDescription, cylinder, object_fro
 class Table:
     """A fixed table: top centre (x, y) [m], full size (x, y) [m] and top height [m]."""
 
-    center: tuple[float, float] = (0.62, 0.0)
-    size: tuple[float, float] = (0.75, 1.3)
+    center: tuple[float, float] = (0.575, 0.0)
+    size: tuple[float, float] = (0.65, 1.3)
     height: float = 0.72
 
 
@@ -129,8 +129,8 @@ def scene_from_dict(data: dict[str, Any], seed: int, where: str) -> SceneDescrip
     Expected layout (TOML shown)::
 
         [table]                 # optional; defaults as in `Table`
-        center = [0.62, 0.0]
-        size = [0.75, 1.3]
+        center = [0.575, 0.0]
+        size = [0.65, 1.3]
         height = 0.72
 
         [[objects]]

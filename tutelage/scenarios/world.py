@@ -19,6 +19,7 @@ import numpy as np
 
 from tutelage.description.objects import ObjectDescription
 from tutelage.description.robot import HandDescription, RobotDescription
+from tutelage.description.tutor import TutorDescription
 from tutelage.scenarios.scene import SceneDescription
 
 _GEOM_TYPES = {
@@ -61,45 +62,85 @@ class Pose:
         return t
 
 
+@dataclass(frozen=True)
+class ServoGroup:
+    """The position-servoed joints of one body (robot or tutor) in the MuJoCo model.
+
+    Attributes:
+        joint_names: hinge joints in model order, named as in the body's own model file
+            (without the prefix the world may have given them).
+        qpos, qvel, ctrl: their indices into qpos, qvel and ctrl, shape (n,) each.
+    """
+
+    joint_names: list[str]
+    qpos: np.ndarray
+    qvel: np.ndarray
+    ctrl: np.ndarray
+
+    @classmethod
+    def of_root(cls, model: mujoco.MjModel, root_body: str, prefix: str = "") -> ServoGroup:
+        """The hinge joints of the bodies under `prefix + root_body`, with their actuators."""
+        root = model.body(prefix + root_body).id
+        names = [
+            model.joint(j).name
+            for j in range(model.njnt)
+            if model.jnt_type[j] == mujoco.mjtJoint.mjJNT_HINGE and model.body_rootid[model.jnt_bodyid[j]] == root
+        ]
+        actuator_of_joint = {model.actuator(i).trnid[0]: i for i in range(model.nu)}
+        return cls(
+            [name.removeprefix(prefix) for name in names],
+            np.array([model.joint(n).qposadr[0] for n in names]),
+            np.array([model.joint(n).dofadr[0] for n in names]),
+            np.array([actuator_of_joint[model.joint(n).id] for n in names]),
+        )
+
+
 class World:
     """The MuJoCo world of one scenario run.
 
     Args:
         robot: the robot's description (its model file and named frames).
         scene: the table and the objects with their starting placements.
+        tutor: the human tutor standing across the table, or None for none.
         timestep: physics step [s].
         control_period: how long one `step` advances the simulation [s].
-        tolerance: when a closing hand takes hold of an object.
+        tolerance: when a closing robot hand takes hold of an object.
     """
 
     def __init__(
         self,
         robot: RobotDescription,
         scene: SceneDescription,
+        tutor: TutorDescription | None = None,
         timestep: float = 0.002,
         control_period: float = 0.01,
         tolerance: GraspTolerance = GraspTolerance(),
     ) -> None:
         self.robot = robot
         self.scene = scene
+        self.tutor = tutor
         self.tolerance = tolerance
-        self.spec = _compose(robot, scene, timestep)
+        self.spec = _compose(robot, scene, tutor, timestep)
         self.model = self.spec.compile()
         self.data = mujoco.MjData(self.model)
         self.substeps = max(1, round(control_period / timestep))
         m = self.model
-        self.joint_names = [m.joint(i).name for i in range(m.njnt) if m.jnt_type[i] == mujoco.mjtJoint.mjJNT_HINGE]
-        self._qpos_index = np.array([m.joint(n).qposadr[0] for n in self.joint_names])
-        self._qvel_index = np.array([m.joint(n).dofadr[0] for n in self.joint_names])
-        actuator_joint = {m.actuator(i).trnid[0]: i for i in range(m.nu)}
-        self._ctrl_index = np.array([actuator_joint[m.joint(n).id] for n in self.joint_names])
+        self.robot_servos = ServoGroup.of_root(m, _root_body(robot.mjcf_path))
+        self.joint_names = self.robot_servos.joint_names
+        self.tutor_servos = ServoGroup.of_root(m, _root_body(tutor.mjcf_path), tutor.world_prefix) if tutor else None
         self._body = {name: m.body(name).id for name in scene.objects}
         self._held: dict[str, str | None] = {side: None for side in robot.hands}
+        if tutor is not None:
+            self._held.update({_tutor_key(side): None for side in tutor.arms})
         self._renderers: dict[tuple[int, int], mujoco.Renderer] = {}
-        rest = robot.rest_vector(self.joint_names)
-        self.data.qpos[self._qpos_index] = rest
-        self.data.ctrl[self._ctrl_index] = rest
+        self._set_posture(self.robot_servos, robot.rest_vector(self.joint_names))
+        if tutor is not None:
+            self._set_posture(self.tutor_servos, tutor.rest_vector(self.tutor_servos.joint_names))
         mujoco.mj_forward(m, self.data)
+
+    def _set_posture(self, servos: ServoGroup, q: np.ndarray) -> None:
+        self.data.qpos[servos.qpos] = q
+        self.data.ctrl[servos.ctrl] = q
 
     # -- time and stepping ---------------------------------------------------------------
 
@@ -116,18 +157,76 @@ class World:
                 None keeps the previous targets.
         """
         if joint_targets is not None:
-            self.data.ctrl[self._ctrl_index] = joint_targets
+            self.data.ctrl[self.robot_servos.ctrl] = joint_targets
         mujoco.mj_step(self.model, self.data, nstep=self.substeps)
 
     # -- ground truth, for sensors and success checks ------------------------------------
 
     def joint_positions(self) -> np.ndarray:
         """Robot joint angles [rad], shape (n,), ordered like `joint_names`."""
-        return self.data.qpos[self._qpos_index].copy()
+        return self.data.qpos[self.robot_servos.qpos].copy()
 
     def joint_velocities(self) -> np.ndarray:
         """Robot joint speeds [rad/s], shape (n,)."""
-        return self.data.qvel[self._qvel_index].copy()
+        return self.data.qvel[self.robot_servos.qvel].copy()
+
+    # -- the tutor's body ----------------------------------------------------------------
+
+    def set_tutor_targets(self, q: np.ndarray) -> None:
+        """Targets [rad] of the tutor's joint servos, shape (n,), ordered like `tutor_servos.joint_names`."""
+        self.data.ctrl[self._tutor_servos().ctrl] = q
+
+    def tutor_joint_positions(self) -> np.ndarray:
+        """The tutor's joint angles [rad], ordered like `tutor_servos.joint_names`."""
+        return self.data.qpos[self._tutor_servos().qpos].copy()
+
+    def tutor_grasp(self, side: str, name: str, reach: float = 0.06) -> None:
+        """The tutor's hand on `side` takes hold of `name` where it is (a weld at their relative pose).
+
+        Raises:
+            ValueError: if the palm is farther than `reach` from the object's surface, or
+                the hand already holds something: the gesture did not bring it there.
+        """
+        tutor = self._tutor()
+        arm = tutor.arm(side)
+        key = _tutor_key(side)
+        if self._held[key] is not None:
+            raise ValueError(f"the tutor's {side} hand already holds {self._held[key]!r}")
+        obj = self.scene.object(name)
+        palm = self.tutor_site_pose(arm.palm).position
+        pose = self.object_pose(name)
+        local = pose.rotation.T @ (palm - pose.position)
+        radial = max(0.0, math.hypot(local[0], local[1]) - obj.proxy.size[0])
+        if radial > reach or not -reach < local[2] < obj.height + reach:
+            raise ValueError(f"the tutor's {side} palm is {radial:.3f} m from {name!r}: out of reach for a grasp")
+        self._switch_weld(key, tutor.world_prefix + arm.hand_body, name, on=True)
+        self._held[key] = name
+
+    def tutor_release(self, side: str) -> str | None:
+        """The tutor's hand on `side` lets go; returns what it held."""
+        key = _tutor_key(side)
+        name = self._held[key]
+        if name is not None:
+            tutor = self._tutor()
+            self._switch_weld(key, tutor.world_prefix + tutor.arm(side).hand_body, name, on=False)
+            self._held[key] = None
+        return name
+
+    def tutor_site_pose(self, site: str) -> Pose:
+        """World pose of a site of the tutor, named as in the tutor's model file ("l_palm")."""
+        return self.site_pose(self._tutor().world_prefix + site)
+
+    def tutor_held_object(self, side: str) -> str | None:
+        return self._held[_tutor_key(side)]
+
+    def _tutor(self) -> TutorDescription:
+        if self.tutor is None:
+            raise ValueError("this world has no tutor")
+        return self.tutor
+
+    def _tutor_servos(self) -> ServoGroup:
+        self._tutor()
+        return self.tutor_servos
 
     def object_pose(self, name: str) -> Pose:
         """World pose of an object's frame (bottom centre, z up)."""
@@ -180,7 +279,7 @@ class World:
         return rgb, depth
 
     def held_object(self, side: str) -> str | None:
-        """The object the hand on `side` holds, or None."""
+        """The object the robot's hand on `side` holds, or None."""
         return self._held[self._hand(side).side]
 
     # -- the robot's hands ---------------------------------------------------------------
@@ -205,7 +304,7 @@ class World:
         if not candidates:
             return None
         name = min(candidates, key=lambda n: self.grasp_error(hand, n))
-        self._switch_weld(hand, name, on=True)
+        self._switch_weld(side, hand.body, name, on=True)
         self._held[side] = name
         return name
 
@@ -214,7 +313,7 @@ class World:
         hand = self._hand(side)
         name = self._held[side]
         if name is not None:
-            self._switch_weld(hand, name, on=False)
+            self._switch_weld(side, hand.body, name, on=False)
             self._held[side] = None
         return name
 
@@ -247,10 +346,10 @@ class World:
         site = self.site_pose(hand.grasp_frame)
         return obj.rotation.T @ site.rotation, obj.rotation.T @ (site.position - obj.position)
 
-    def _switch_weld(self, hand: HandDescription, name: str, on: bool) -> None:
-        eq = self.model.equality(_weld_name(hand, name)).id
+    def _switch_weld(self, key: str, body: str, name: str, on: bool) -> None:
+        eq = self.model.equality(_weld_name(key, name)).id
         if on:
-            hand_body = self.model.body(hand.body).id
+            hand_body = self.model.body(body).id
             obj_body = self._body_id(name)
             r1 = self.data.xmat[hand_body].reshape(3, 3)
             r2 = self.data.xmat[obj_body].reshape(3, 3)
@@ -274,12 +373,23 @@ class World:
             raise KeyError(f"world has no object {name!r}; objects are {sorted(self._body)}") from None
 
 
-def _weld_name(hand: HandDescription, name: str) -> str:
-    return f"grasp:{hand.side}:{name}"
+def _weld_name(hand: str, name: str) -> str:
+    return f"grasp:{hand}:{name}"
 
 
-def _compose(robot: RobotDescription, scene: SceneDescription, timestep: float) -> mujoco.MjSpec:
-    """The robot's model file with floor, lights, table, objects and grasp welds around it."""
+def _tutor_key(side: str) -> str:
+    return f"tutor_{side}"
+
+
+def _root_body(mjcf_path) -> str:
+    """The name of the one top-level body of a model file."""
+    return mujoco.MjSpec.from_file(str(mjcf_path)).worldbody.first_body().name
+
+
+def _compose(
+    robot: RobotDescription, scene: SceneDescription, tutor: TutorDescription | None, timestep: float
+) -> mujoco.MjSpec:
+    """The robot's model file with floor, lights, table, objects, the tutor and the grasp welds around it."""
     spec = mujoco.MjSpec.from_file(str(robot.mjcf_path))
     spec.option.timestep = timestep
     spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
@@ -304,18 +414,30 @@ def _compose(robot: RobotDescription, scene: SceneDescription, timestep: float) 
     for name, obj in scene.objects.items():
         placement = scene.placements[name]
         _add_object(world, obj, (placement.x, placement.y, table.height), placement.yaw)
-    for hand in robot.hands.values():
+    hands = {side: hand.body for side, hand in robot.hands.items()}
+    if tutor is not None:
+        base = tutor.base_pose()
+        frame = world.add_frame(pos=base[:3, 3], quat=_quat(base[:3, :3]))
+        spec.attach(mujoco.MjSpec.from_file(str(tutor.mjcf_path)), frame=frame, prefix=tutor.world_prefix)
+        hands.update({_tutor_key(side): tutor.world_prefix + arm.hand_body for side, arm in tutor.arms.items()})
+    for key, body in hands.items():
         for name, obj in scene.objects.items():
-            if obj.grasp is not None:
+            if obj.grasp is not None or key.startswith("tutor"):
                 spec.add_equality(
-                    name=_weld_name(hand, name),
+                    name=_weld_name(key, name),
                     type=mujoco.mjtEq.mjEQ_WELD,
                     objtype=mujoco.mjtObj.mjOBJ_BODY,
-                    name1=hand.body,
+                    name1=body,
                     name2=name,
                     active=False,
                 )
     return spec
+
+
+def _quat(rotation: np.ndarray) -> np.ndarray:
+    quat = np.zeros(4)
+    mujoco.mju_mat2Quat(quat, np.ascontiguousarray(rotation).ravel())
+    return quat
 
 
 def _add_object(world: mujoco.MjsBody, obj: ObjectDescription, position: tuple[float, float, float], yaw: float) -> None:
