@@ -9,7 +9,7 @@ have settled and no hand holds them.
 from __future__ import annotations
 
 import time as wallclock
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from typing import Any
 
 from tutelage.architecture.session import Session
@@ -22,8 +22,15 @@ from tutelage.sequencing.sequences import stack_bimanual, stack_one_handed
 TOP, BOTTOM = "red", "green"
 
 
-def run_scripted_stacking(hands: str, seed: int, echo: Callable[[str], None] | None = print) -> dict[str, Any]:
+def run_scripted_stacking(
+    hands: str,
+    seed: int,
+    echo: Callable[[str], None] | None = print,
+    observers: Sequence[Callable[[Session], None]] = (),
+) -> dict[str, Any]:
     """Run the scripted stacking with `hands` ("one" or "both") on the scene drawn with `seed`.
+
+    `observers` join the session's observers (e.g. a run recorder), called after every control period.
 
     Returns the machine-readable result: success, the measured errors, seed, sim and wall time.
     """
@@ -32,6 +39,7 @@ def run_scripted_stacking(hands: str, seed: int, echo: Callable[[str], None] | N
     started = wallclock.perf_counter()
     scene = stacking_scene(seed)
     session = Session(builtin_humanoid(), scene, echo=echo)
+    session.observers.extend(observers)
     if hands == "one":
         sequence = stack_one_handed(TOP, BOTTOM, side="left")
     else:
