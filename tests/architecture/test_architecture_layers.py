@@ -24,6 +24,12 @@ FORBIDDEN = {
 }
 
 
+# The tutor's body in the world is moved with the same kinematics library as the robot
+# (tree, task descriptors, null-space IK); that shares code, not the robot's mind.
+KINEMATICS_LIBRARY = {"tutelage.memory.kinematic_tree", "tutelage.control.tasks", "tutelage.control.ik"}
+ALLOWED = {"scenarios": KINEMATICS_LIBRARY}
+
+
 def _imports(path: Path) -> set[str]:
     tree = ast.parse(path.read_text())
     names = set()
@@ -38,7 +44,7 @@ def _imports(path: Path) -> set[str]:
 @pytest.mark.parametrize("room", sorted(FORBIDDEN))
 def test_room_imports_only_downstream(room: str):
     for path in sorted((PACKAGE / room).rglob("*.py")):
-        for name in _imports(path):
+        for name in _imports(path) - ALLOWED.get(room, set()):
             for forbidden in FORBIDDEN[room]:
                 assert not (name == forbidden or name.startswith(forbidden + ".")), (
                     f"{path.relative_to(PACKAGE.parent)} imports {name}"

@@ -113,15 +113,9 @@ def _arm(prefix: str) -> tuple[str, ...]:
 def builtin_humanoid() -> RobotDescription:
     """The built-in upper-body humanoid (`assets/humanoid.xml`): 16 joints."""
     path = Path(str(resources.files("tutelage.description") / "assets" / "humanoid.xml"))
-    rest = {
-        "head_tilt": 0.75,
-        "l_shoulder_pitch": -0.35,
-        "l_shoulder_roll": 0.25,
-        "l_elbow": -1.55,
-        "r_shoulder_pitch": -0.35,
-        "r_shoulder_roll": -0.25,
-        "r_elbow": -1.55,
-    }
+    rest = {"head_tilt": 0.75}
+    for side, sign in (("l", 1.0), ("r", -1.0)):
+        rest |= {f"{side}_shoulder_pitch": 0.15, f"{side}_shoulder_roll": sign * 0.4, f"{side}_elbow": -2.2, f"{side}_wrist_pitch": 0.5}
     return RobotDescription(
         mjcf_path=path,
         hands={

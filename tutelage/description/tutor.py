@@ -45,7 +45,7 @@ class TutorDescription:
     mjcf_path: Path
     head: str
     arms: dict[str, TutorArm]
-    base_position: tuple[float, float] = (1.05, 0.0)
+    base_position: tuple[float, float] = (0.98, 0.0)
     rest_posture: dict[str, float] = field(default_factory=dict)
     max_joint_speed: float = 2.5
     skin_rgba: tuple[float, float, float, float] = (0.87, 0.68, 0.55, 1.0)
@@ -84,10 +84,12 @@ def builtin_tutor() -> TutorDescription:
     """The built-in tutor (`assets/tutor.xml`), standing across the table from the robot."""
     path = Path(str(resources.files("tutelage.description") / "assets" / "tutor.xml"))
     rest = {
+        "l_shoulder_pitch": 0.12,
+        "r_shoulder_pitch": 0.12,
         "l_shoulder_roll": 0.12,
         "r_shoulder_roll": -0.12,
-        "l_elbow": -0.35,
-        "r_elbow": -0.35,
+        "l_elbow": -0.2,
+        "r_elbow": -0.2,
         "neck_pitch": 0.35,
     }
     return TutorDescription(path, "head_center", {"left": _arm("left"), "right": _arm("right")}, rest_posture=rest)

@@ -13,15 +13,15 @@ from typing import Any
 
 import numpy as np
 
-from tutelage.description.objects import ObjectDescription, cylinder, object_from_dict
+from tutelage.description.objects import ObjectDescription, box, cylinder, object_from_dict
 
 
 @dataclass(frozen=True)
 class Table:
     """A fixed table: top centre (x, y) [m], full size (x, y) [m] and top height [m]."""
 
-    center: tuple[float, float] = (0.575, 0.0)
-    size: tuple[float, float] = (0.65, 1.3)
+    center: tuple[float, float] = (0.53, 0.0)
+    size: tuple[float, float] = (0.62, 1.3)
     height: float = 0.72
 
 
@@ -123,14 +123,27 @@ def stacking_scene(seed: int) -> SceneDescription:
     return place([red, green], regions, seed)
 
 
+def attention_scene(seed: int) -> SceneDescription:
+    """Red, green and a blue box where both the robot and the tutor can reach them."""
+    red = cylinder("red", radius=0.028, height=0.08, rgba=RED, mass=0.15)
+    green = cylinder("green", radius=0.032, height=0.10, rgba=GREEN, mass=0.25)
+    blue = box("blue", (0.05, 0.05, 0.07), rgba=BLUE, mass=0.15)
+    regions = {
+        "red": Region(x=(0.40, 0.48), y=(0.14, 0.24)),
+        "green": Region(x=(0.40, 0.48), y=(-0.24, -0.14)),
+        "blue": Region(x=(0.44, 0.52), y=(-0.04, 0.04)),
+    }
+    return place([red, green, blue], regions, seed)
+
+
 def scene_from_dict(data: dict[str, Any], seed: int, where: str) -> SceneDescription:
     """Read a scene from a scenario file's tables.
 
     Expected layout (TOML shown)::
 
         [table]                 # optional; defaults as in `Table`
-        center = [0.575, 0.0]
-        size = [0.65, 1.3]
+        center = [0.53, 0.0]
+        size = [0.62, 1.3]
         height = 0.72
 
         [[objects]]

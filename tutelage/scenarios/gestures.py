@@ -1,0 +1,555 @@
+"""The tutor's gestures: what a scripted tutor can do, and how each becomes a movement.
+
+A gesture is data (which object, which hand, how long). When its turn comes, it
+*plans* a list of keyframes from the world as it then is: where the head and hands
+must be at the end of each keyframe, which hand orientation to keep, and what happens
+on arrival (take hold of an object, let go). A hand's target is its palm while it is
+empty and the held object's frame (its bottom centre) while it holds one, so carried
+objects go exactly where the gesture says. The tutor moves between keyframes along
+minimum-jerk paths, as human reaching movements do. Demonstrations carry seeded human
+variability: speed, the height of the carrying arc, small end offsets and the approach
+direction.
+
+Gestures: tap, shake, point, hide, show, pick_and_place (onto an object or to a table
+point; `move` is the same to a point, between demonstrations), pour, raise_hand,
+lower_hands, wait.
+"""
+
+from __future__ import annotations
+
+import math
+from abc import ABC, abstractmethod
+from dataclasses import dataclass, field, fields
+from typing import Protocol
+
+import numpy as np
+
+HANDS = ("left", "right")
+
+
+@dataclass(frozen=True)
+class Grasp:
+    """On arrival, the tutor's hand on `side` takes hold of `obj`."""
+
+    side: str
+    obj: str
+
+
+@dataclass(frozen=True)
+class Release:
+    """On arrival, the tutor's hand on `side` lets go."""
+
+    side: str
+
+
+@dataclass(frozen=True)
+class Free:
+    """The hand's orientation is left to the body's posture."""
+
+
+@dataclass(frozen=True)
+class Level:
+    """The fingers are kept level (horizontal), pointing along `fingers` (world (3,)) if given."""
+
+    fingers: tuple[float, float, float] | None = None
+
+
+@dataclass(frozen=True)
+class Aligned:
+    """The hand turns to the world rotation `rotation` (3, 3), as rows, and keeps it."""
+
+    rotation: tuple[tuple[float, ...], ...]
+
+
+@dataclass(frozen=True)
+class Hold:
+    """The hand keeps the orientation it has when the keyframe starts (e.g. once it holds an object)."""
+
+
+@dataclass(frozen=True)
+class Tilted:
+    """The held orientation turned by `angle` [rad] about the world `axis` (3,) (e.g. to pour)."""
+
+    axis: tuple[float, float, float]
+    angle: float
+
+
+HandOrientation = Free | Level | Aligned | Hold | Tilted
+
+
+@dataclass(frozen=True)
+class Above:
+    """A hand target straight above (or below) wherever the hand is when the keyframe starts, at height `z` [m]."""
+
+    z: float
+
+
+@dataclass
+class Keyframe:
+    """One stretch of a gesture.
+
+    Attributes:
+        duration: how long the movement to this keyframe takes [s].
+        head: head-centre target at the end (world, (3,)), or None to keep it.
+        hands: hand targets at the end by side (world, (3,) each, or `Above`): the palm,
+            or the held object's frame while the hand holds one; others keep theirs.
+        orientations: by side, how the hand is oriented from this keyframe on; sides
+            not given keep their mode.
+        events: what happens when the keyframe is reached.
+    """
+
+    duration: float
+    head: np.ndarray | None = None
+    hands: dict[str, np.ndarray | Above] = field(default_factory=dict)
+    orientations: dict[str, HandOrientation] = field(default_factory=dict)
+    events: tuple[Grasp | Release, ...] = ()
+
+
+class TutorView(Protocol):
+    """What a gesture may know when it plans: the world as the tutor sees it."""
+
+    table_height: float
+    table_edge: float  # x [m] of the table's edge on the tutor's side
+
+    def object_position(self, name: str) -> np.ndarray: ...
+
+    def object_rotation(self, name: str) -> np.ndarray: ...
+
+    def object_description(self, name: str): ...
+
+    def rest(self) -> tuple[np.ndarray, dict[str, np.ndarray]]: ...
+
+    def shoulder(self, side: str) -> np.ndarray: ...
+
+    def hidden_place(self, side: str) -> np.ndarray: ...
+
+    def base_position(self) -> np.ndarray: ...
+
+    def holder(self, name: str) -> str | None: ...
+
+    def hand(self, side: str) -> np.ndarray: ...
+
+    def objects(self) -> list[str]: ...
+
+
+@dataclass(frozen=True)
+class Style:
+    """The variability of one execution, drawn from the run's seeded generator.
+
+    Attributes:
+        speed: factor on every duration's inverse (1.2 = 20 % faster).
+        arc: height of a carrying arc above the higher end point [m].
+        offset: small horizontal end offset (2,) [m].
+        approach: turn of the approach direction about z [rad].
+    """
+
+    speed: float
+    arc: float
+    offset: np.ndarray
+    approach: float
+
+    @classmethod
+    def draw(cls, rng: np.random.Generator) -> Style:
+        return cls(
+            speed=float(rng.uniform(0.8, 1.25)),
+            arc=float(rng.uniform(0.07, 0.14)),
+            offset=rng.normal(0.0, 0.003, 2),
+            approach=float(rng.uniform(-0.3, 0.3)),
+        )
+
+    def time(self, seconds: float) -> float:
+        return seconds / self.speed
+
+
+class Gesture(ABC):
+    """A tutor gesture. Subclasses are dataclasses whose fields are the script's fields."""
+
+    kind: str = "gesture"
+
+    @abstractmethod
+    def plan(self, view: TutorView, style: Style) -> list[Keyframe]:
+        """The keyframes of this gesture, planned from the world as it is now."""
+
+    def objects(self) -> list[str]:
+        """The objects this gesture names (checked against the scene)."""
+        return [getattr(self, f.name) for f in fields(self) if f.name in ("object", "onto", "into") and getattr(self, f.name)]
+
+    def hand_for(self, view: TutorView, obj: str) -> str:
+        """The hand to use: the one given, else the tutor's hand on the object's side."""
+        hand = getattr(self, "hand", None)
+        if hand:
+            return hand
+        # The tutor faces -x, so its right hand is on the world's +y side.
+        return "right" if view.object_position(obj)[1] >= view.base_position()[1] else "left"
+
+    def describe(self) -> dict:
+        """The gesture as a dict for run records: its kind and fields."""
+        out = {"gesture": self.kind}
+        for f in fields(self):
+            value = getattr(self, f.name)
+            if value is not None:
+                out[f.name] = list(value) if isinstance(value, tuple) else value
+        return out
+
+
+# -- building blocks -------------------------------------------------------------------
+
+
+def _approach(view: TutorView, obj: str, side: str, style: Style) -> tuple[np.ndarray, np.ndarray]:
+    """How a hand comes to `obj`: the horizontal unit vector from the object to the palm, and the
+    level direction its fingers point in, both shape (3,).
+
+    A hand prefers to come from its own side of the object and a little from the
+    tutor's side (the tutor faces -x: its right hand from +y, its left from -y), turned
+    by the style's jitter, fingers across that direction and away from the tutor. Among
+    the directions within 100 degrees of that and not from the robot's side, it takes
+    the nearest one for which the whole hand (palm and fingers) keeps clear of every
+    other object on the table along its approach.
+    """
+    centre = view.object_position(obj)
+    towards = view.base_position() - centre
+    towards[2] = 0.0
+    towards /= np.linalg.norm(towards)
+    preferred = np.array([0.0, 1.0 if side == "right" else -1.0, 0.0]) + 0.4 * towards
+    radius = view.object_description(obj).proxy.size[0]
+    others = [view.object_position(n) for n in view.objects() if n != obj]
+    for turn in sorted(np.radians(np.arange(-100, 101, 10)), key=abs):
+        c, s = math.cos(style.approach + turn), math.sin(style.approach + turn)
+        direction = np.array([c * preferred[0] - s * preferred[1], s * preferred[0] + c * preferred[1], 0.0])
+        direction /= np.linalg.norm(direction)
+        if direction @ towards < -0.1:
+            continue  # not from the robot's side of the table: too far for the tutor
+        across = np.cross([0.0, 0.0, 1.0], direction)
+        fingers = across if across @ -towards > 0 or (abs(across @ towards) < 1e-3 and side == "left") else -across
+        hand = [
+            centre + direction * (radius + 0.035 + d) + fingers * f
+            for d in (0.0, 0.04, 0.08)
+            for f in (-0.06, 0.0, 0.08)
+        ]
+        if all(np.hypot(*(p - o)[:2]) > 0.07 for p in hand for o in others):
+            return direction, fingers
+    raise ValueError(f"no free side to reach {obj!r} from: other objects are in the way")
+
+
+def _palm_down(view: TutorView, obj: str, side: str) -> Aligned:
+    """Palm facing down, fingers level and pointing from the tutor's shoulder towards `obj`."""
+    fingers = view.object_position(obj) - view.shoulder(side)
+    fingers[2] = 0.0
+    fingers /= np.linalg.norm(fingers)
+    # The tutor's palms face the hand's local -y (left) and +y (right); fingers along local -z.
+    y = np.array([0.0, 0.0, -1.0 if side == "right" else 1.0])
+    z = -fingers
+    return Aligned(tuple(map(tuple, np.column_stack([np.cross(y, z), y, z]))))
+
+
+def _reach_and_grasp(view: TutorView, obj: str, side: str, style: Style) -> list[Keyframe]:
+    """Keyframes bringing the hand to `obj` and taking hold of it.
+
+    Containers are held from the side, at their grasp height, fingers level (so that
+    they can be tilted); anything else from above, palm down on its top.
+    """
+    description = view.object_description(obj)
+    if description.container:
+        direction, fingers = _approach(view, obj, side, style)
+        height = description.grasp.height if description.grasp else 0.6 * description.height
+        centre = view.object_position(obj) + view.object_rotation(obj) @ np.array([0.0, 0.0, height])
+        palm = centre + direction * (description.proxy.size[0] + 0.035)
+        approach, orientation = palm + direction * 0.08 + [0.0, 0.0, 0.04], Level(tuple(fingers))
+    else:
+        palm = _top_of(view, obj) + [style.offset[0], style.offset[1], 0.027]
+        approach, orientation = palm + [0.0, 0.0, 0.08], _palm_down(view, obj, side)
+    return _from_rest(view, side, style) + [
+        Keyframe(style.time(1.0), head=_head_for(view, approach), hands={side: approach}, orientations={side: orientation}),
+        Keyframe(style.time(0.5), hands={side: palm}),
+        Keyframe(0.25, events=(Grasp(side, obj),), orientations={side: Hold()}),
+    ]
+
+
+def _carry(view: TutorView, side: str, start: np.ndarray, goal: np.ndarray, style: Style) -> list[Keyframe]:
+    """Keyframes carrying a held object from `start` up, over an arc and down to `goal` (object frames, world)."""
+    top = max(start[2], goal[2]) + style.arc
+    lift = np.array([start[0], start[1], top])
+    over = np.array([goal[0], goal[1], top])
+    return [
+        Keyframe(style.time(0.6), head=_head_for(view, lift), hands={side: lift}),
+        Keyframe(style.time(1.1), head=_head_for(view, over), hands={side: over}),
+        Keyframe(style.time(0.7), hands={side: goal}),
+    ]
+
+
+CLEARANCE = 0.17
+"""How high above the table top [m] a hand passes over the table's edge."""
+
+
+def _from_rest(view: TutorView, side: str, style: Style) -> list[Keyframe]:
+    """Lift a hand hanging below the table top up over the table's edge first."""
+    if view.hand(side)[2] >= view.table_height + CLEARANCE:
+        return []
+    return [Keyframe(style.time(0.5), hands={side: Above(view.table_height + CLEARANCE)})]
+
+
+def _to_rest(view: TutorView, sides: tuple[str, ...], style: Style) -> list[Keyframe]:
+    """Bring hands straight up clear of the objects, back over the table's edge and down to rest."""
+    head, hands = view.rest()
+    clear = view.table_height + CLEARANCE
+    over = {side: hands[side] + [0.0, 0.0, clear - hands[side][2]] for side in sides}
+    return [
+        Keyframe(style.time(0.4), hands={side: Above(clear) for side in sides}),
+        Keyframe(style.time(0.6), hands=over, orientations={side: Free() for side in sides}),
+        Keyframe(style.time(0.5), head=head, hands={side: hands[side] for side in sides}),
+    ]
+
+
+def _let_go_and_rest(view: TutorView, side: str, style: Style) -> list[Keyframe]:
+    """Let go, back the palm up out of the object's way, and return to rest."""
+    return [Keyframe(0.25, events=(Release(side),), orientations={side: Level()})] + _to_rest(view, (side,), style)
+
+
+def _head_for(view: TutorView, hand: np.ndarray) -> np.ndarray:
+    """Where the head goes when a hand reaches `hand`: the tutor leans towards far targets."""
+    head, _ = view.rest()
+    base = view.base_position()
+    reach = hand - base
+    reach[2] = 0.0
+    distance = float(np.linalg.norm(reach))
+    lean = min(max(0.0, distance - 0.30), 0.45)
+    direction = reach / max(distance, 1e-9)
+    return head + lean * direction + [0.0, 0.0, -0.35 * lean]
+
+
+def _table_point(view: TutorView, xy: tuple[float, float]) -> np.ndarray:
+    return np.array([xy[0], xy[1], view.table_height])
+
+
+def _top_of(view: TutorView, name: str) -> np.ndarray:
+    """World position of an object's top feature point, shape (3,)."""
+    return view.object_position(name) + view.object_rotation(name) @ view.object_description(name).feature_point("top")
+
+
+def _over_edge(view: TutorView, hidden: np.ndarray) -> np.ndarray:
+    """Just above the tutor's edge of the table, in line with `hidden`."""
+    return np.array([view.table_edge + 0.06, hidden[1], view.table_height + CLEARANCE])
+
+
+# -- the gestures ----------------------------------------------------------------------
+
+
+@dataclass
+class Tap(Gesture):
+    """Tap an object on its top with the palm, `times` times, nudging it a little towards the robot."""
+
+    object: str
+    hand: str | None = None
+    times: int = 2
+    kind = "tap"
+
+    def plan(self, view: TutorView, style: Style) -> list[Keyframe]:
+        side = self.hand_for(view, self.object)
+        top = _top_of(view, self.object)
+        nudge = view.object_position(self.object) - view.base_position()
+        nudge[2] = 0.0
+        nudge *= 0.012 / np.linalg.norm(nudge)
+        above = top + [0.0, 0.0, 0.07]
+        press = top + [0.0, 0.0, 0.010]
+        frames = _from_rest(view, side, style)
+        frames.append(
+            Keyframe(style.time(1.0), head=_head_for(view, above), hands={side: above},
+                     orientations={side: _palm_down(view, self.object, side)})
+        )
+        for k in range(self.times):
+            frames += [
+                Keyframe(style.time(0.2), hands={side: press + k * nudge}),
+                Keyframe(style.time(0.15), hands={side: press + (k + 1) * nudge}),
+                Keyframe(style.time(0.2), hands={side: above + (k + 1) * nudge}),
+            ]
+        return frames + _to_rest(view, (side,), style)
+
+
+@dataclass
+class Shake(Gesture):
+    """Pick an object up, shake it side to side for `seconds`, put it back."""
+
+    object: str
+    hand: str | None = None
+    seconds: float = 2.0
+    kind = "shake"
+
+    def plan(self, view: TutorView, style: Style) -> list[Keyframe]:
+        side = self.hand_for(view, self.object)
+        home = view.object_position(self.object)
+        up = home + [0.0, 0.0, 0.10]
+        sideways = _approach(view, self.object, side, style)[1]
+        frames = _reach_and_grasp(view, self.object, side, style) + [Keyframe(style.time(0.5), hands={side: up})]
+        strokes = max(2, int(round(self.seconds / 0.2)))
+        for i in range(strokes):
+            frames.append(Keyframe(0.2, hands={side: up + sideways * (0.04 if i % 2 == 0 else -0.04)}))
+        frames += [Keyframe(0.3, hands={side: up}), Keyframe(style.time(0.6), hands={side: home + [0.0, 0.0, 0.003]})]
+        return frames + _let_go_and_rest(view, side, style)
+
+
+@dataclass
+class Point(Gesture):
+    """Point at an object with the stretched arm for `seconds`."""
+
+    object: str
+    hand: str | None = None
+    seconds: float = 2.0
+    kind = "point"
+
+    def plan(self, view: TutorView, style: Style) -> list[Keyframe]:
+        side = self.hand_for(view, self.object)
+        shoulder = view.shoulder(side)
+        top = view.object_description(self.object).height
+        ray = view.object_position(self.object) + [0.0, 0.0, top + 0.05] - shoulder
+        hand = shoulder + 0.5 * ray / np.linalg.norm(ray)
+        return (
+            _from_rest(view, side, style)
+            + [Keyframe(style.time(1.0), hands={side: hand}), Keyframe(self.seconds, hands={side: hand})]
+            + _to_rest(view, (side,), style)
+        )
+
+
+@dataclass
+class Hide(Gesture):
+    """Take an object off the table, out of the robot's view, and keep holding it there."""
+
+    object: str
+    hand: str | None = None
+    kind = "hide"
+
+    def plan(self, view: TutorView, style: Style) -> list[Keyframe]:
+        side = self.hand_for(view, self.object)
+        hidden = view.hidden_place(side)
+        head, _ = view.rest()
+        lift = view.object_position(self.object) + [0.0, 0.0, style.arc + 0.05]
+        return _reach_and_grasp(view, self.object, side, style) + [
+            Keyframe(style.time(0.6), hands={side: lift}),
+            Keyframe(style.time(0.8), head=head, hands={side: _over_edge(view, hidden)}),
+            Keyframe(style.time(0.7), hands={side: hidden}),
+        ]
+
+
+@dataclass
+class Show(Gesture):
+    """Bring a hidden object back onto the table at `at` (x, y), with the hand that holds it, and let go."""
+
+    object: str
+    at: tuple[float, float]
+    kind = "show"
+
+    def plan(self, view: TutorView, style: Style) -> list[Keyframe]:
+        side = view.holder(self.object)
+        if side is None:
+            raise ValueError(f"show {self.object!r}: the tutor does not hold it (hide it first)")
+        edge = _over_edge(view, view.object_position(self.object))
+        goal = _table_point(view, self.at) + [0.0, 0.0, 0.003]
+        up = Keyframe(style.time(0.7), hands={side: edge})
+        return [up] + _carry(view, side, edge, goal, style) + _let_go_and_rest(view, side, style)
+
+
+@dataclass
+class PickAndPlace(Gesture):
+    """A demonstration: put `object` onto `onto` (bottom on top) or down at table point `to`."""
+
+    object: str
+    onto: str | None = None
+    to: tuple[float, float] | None = None
+    hand: str | None = None
+    kind = "pick_and_place"
+
+    def plan(self, view: TutorView, style: Style) -> list[Keyframe]:
+        side = self.hand_for(view, self.object)
+        support = _top_of(view, self.onto) if self.onto is not None else _table_point(view, self.to)
+        goal = support + [style.offset[0], style.offset[1], 0.003]
+        start = view.object_position(self.object)
+        frames = _reach_and_grasp(view, self.object, side, style)
+        return frames + _carry(view, side, start, goal, style) + _let_go_and_rest(view, side, style)
+
+
+@dataclass
+class Move(PickAndPlace):
+    """Move an object to table point `to` (between demonstrations)."""
+
+    kind = "move"
+
+
+@dataclass
+class Pour(Gesture):
+    """Pour from container `object` into `into`: hold its top over the other's top, tilt, tilt back, put it back."""
+
+    object: str
+    into: str
+    hand: str | None = None
+    seconds: float = 2.0
+    tilt_deg: float = 115.0
+    kind = "pour"
+
+    def plan(self, view: TutorView, style: Style) -> list[Keyframe]:
+        side = self.hand_for(view, self.object)
+        home = view.object_position(self.object)
+        mouth = view.object_description(self.object).feature_point("top")
+        glass_top = _top_of(view, self.into)
+        toward = glass_top - home
+        toward[2] = 0.0
+        toward /= np.linalg.norm(toward)
+        mouth_goal = glass_top + [style.offset[0], style.offset[1], 0.05] - 0.02 * toward
+        axis = np.cross([0.0, 0.0, 1.0], toward)
+        frames = _reach_and_grasp(view, self.object, side, style)
+        frames += _carry(view, side, home, mouth_goal - mouth, style)
+        steps = 6
+        for k in range(1, steps + 1):
+            angle = math.radians(self.tilt_deg) * k / steps
+            bottom = mouth_goal - rotation(axis, angle) @ mouth
+            frames.append(Keyframe(style.time(0.25), hands={side: bottom}, orientations={side: Tilted(tuple(axis), angle)}))
+        frames.append(Keyframe(self.seconds, hands={side: bottom}))
+        upright = Tilted(tuple(axis), 0.0)
+        frames.append(Keyframe(style.time(1.0), hands={side: mouth_goal - mouth}, orientations={side: upright}))
+        frames += _carry(view, side, mouth_goal - mouth, home + [0.0, 0.0, 0.003], style)
+        return frames + _let_go_and_rest(view, side, style)
+
+
+@dataclass
+class RaiseHand(Gesture):
+    """Raise the left, the right or both hands above the head and keep them there."""
+
+    hand: str
+    kind = "raise_hand"
+
+    def plan(self, view: TutorView, style: Style) -> list[Keyframe]:
+        sides = HANDS if self.hand == "both" else (self.hand,)
+        hands = {side: view.shoulder(side) + np.array([0.0, 0.0, 0.58]) for side in sides}
+        head, _ = view.rest()
+        return [Keyframe(style.time(1.0), head=head, hands=hands)]
+
+
+@dataclass
+class LowerHands(Gesture):
+    """Lower both hands to rest."""
+
+    kind = "lower_hands"
+
+    def plan(self, view: TutorView, style: Style) -> list[Keyframe]:
+        return _to_rest(view, HANDS, style)
+
+
+@dataclass
+class Wait(Gesture):
+    """Stay as you are for `seconds`."""
+
+    seconds: float
+    kind = "wait"
+
+    def plan(self, view: TutorView, style: Style) -> list[Keyframe]:
+        return [Keyframe(self.seconds)]
+
+
+GESTURES: dict[str, type[Gesture]] = {
+    g.kind: g for g in (Tap, Shake, Point, Hide, Show, PickAndPlace, Move, Pour, RaiseHand, LowerHands, Wait)
+}
+
+
+def rotation(axis: np.ndarray, angle: float) -> np.ndarray:
+    """Rotation matrix (3, 3) of `angle` [rad] about the unit `axis` (3,)."""
+    a = axis / np.linalg.norm(axis)
+    k = np.array([[0.0, -a[2], a[1]], [a[2], 0.0, -a[0]], [-a[1], a[0], 0.0]])
+    return np.eye(3) + math.sin(angle) * k + (1.0 - math.cos(angle)) * (k @ k)

@@ -1,0 +1,150 @@
+"""The tutor's body in the world, moved by a human kinematic model (paper Sect. 3.2).
+
+The tutor's joint servo targets come from inverse kinematics on its Pinocchio model
+(built from the same file as its MuJoCo body) for the 9-D task of head and hand
+positions, with human joint limits and joint speed limits, and a light pull towards a
+relaxed posture. Gestures may add a hand's orientation: its fingers kept level
+near the table, or its whole rotation held while it carries an object, so that the
+object stays upright (or tilts, when pouring).
+
+The tutor uses the same kinematics library as the robot's controller (kinematic tree,
+task descriptors, null-space IK); it shares no state with the robot's mind.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from tutelage.control.ik import Goal, NullSpaceIK
+from tutelage.control.tasks import Inclination, Orientation, Polar, Position, Posture
+from tutelage.memory.kinematic_tree import WORLD, KinematicTree, RobotKinematics, inverse
+from tutelage.scenarios.world import World
+
+
+@dataclass
+class EffectorTargets:
+    """Where the tutor's head and palms should be, in the world frame.
+
+    Attributes:
+        head: head centre, shape (3,).
+        hands: by side ("left", "right"), shape (3,) each: the palm centre, or the held
+            object's frame while that hand holds an object.
+        hand_rotations: by side, the world rotation (3, 3) a hand must keep (while it
+            holds something); absent when the hand's orientation is not prescribed.
+        level_hands: by side, hands whose fingers must stay level (horizontal), with the
+            world direction (3,) the fingers should point in, or None for any.
+    """
+
+    head: np.ndarray
+    hands: dict[str, np.ndarray]
+    hand_rotations: dict[str, np.ndarray] = field(default_factory=dict)
+    level_hands: dict[str, np.ndarray | None] = field(default_factory=dict)
+
+    def copy(self) -> EffectorTargets:
+        return EffectorTargets(
+            self.head.copy(),
+            {s: p.copy() for s, p in self.hands.items()},
+            {s: r.copy() for s, r in self.hand_rotations.items()},
+            dict(self.level_hands),
+        )
+
+
+class TutorBody:
+    """Drives the tutor's servos so that head and palms follow `EffectorTargets`.
+
+    Args:
+        world: the world whose tutor it moves.
+        posture_weight: weight of the relaxed-posture task relative to the hands.
+        head_weight: weight of the head's position relative to the hands (the head
+            follows the body's lean; the hands must arrive).
+    """
+
+    def __init__(self, world: World, posture_weight: float = 0.03, head_weight: float = 0.3) -> None:
+        self.world = world
+        self.head_weight = head_weight
+        if world.tutor is None:
+            raise ValueError("the world has no tutor to move")
+        self.description = world.tutor
+        self.kinematics = RobotKinematics(self.description)
+        if self.kinematics.joint_names != world.tutor_servos.joint_names:
+            raise ValueError("the tutor's Pinocchio and MuJoCo joints differ in order")
+        self.tree = KinematicTree(self.kinematics)
+        self.base = self.description.base_pose()
+        self._to_base = inverse(self.base)
+        dt = world.substeps * world.model.opt.timestep
+        self.ik = NullSpaceIK(self.tree, dt, max_speed=self.description.max_joint_speed, damping=1e-3)
+        self.q = world.tutor_joint_positions()
+        self.tree.update(self.q)
+        nv = self.kinematics.nv
+        rest = self.description.rest_vector(self.kinematics.joint_names)
+        self._posture = Goal(Posture(list(range(nv)), nv, name="tutor rest posture"), rest, posture_weight)
+        self._head = Position(self.description.head)
+        self._palms = {side: Position(arm.palm) for side, arm in self.description.arms.items()}
+        self._orientations = {}
+        self._levels = {}
+        self._pointing = {}
+        self._holding: set[str] = set()
+        for side, arm in self.description.arms.items():
+            self.tree.add(f"hold.{side}", WORLD, np.eye(4))
+            self._orientations[side] = Orientation(arm.palm, relative_to=f"hold.{side}")
+            self._levels[side] = Inclination(arm.palm, (0.0, 0.0, -1.0))
+            self._pointing[side] = Polar(arm.palm, (0.0, 0.0, -1.0))
+
+    def hold(self, side: str, palm: np.ndarray, obj: np.ndarray) -> None:
+        """The hand on `side` now holds an object: its world pose `obj` (4, 4) relative to the palm's `palm` (4, 4)."""
+        self.release(side)
+        self.tree.add(f"held.{side}", self.description.arm(side).palm, inverse(palm) @ obj)
+        self._holding.add(side)
+
+    def release(self, side: str) -> None:
+        """The hand on `side` holds nothing any more."""
+        if side in self._holding:
+            self.tree.remove(f"held.{side}")
+            self._holding.discard(side)
+
+    def effectors(self) -> EffectorTargets:
+        """Where head and hands (palm, or held object) are now, at the commanded posture, in the world."""
+        self.tree.update(self.q)
+        hands = {side: self._world(self._hand_frame(side)) for side in self._palms}
+        return EffectorTargets(self._world(self.description.head), hands)
+
+    def _hand_frame(self, side: str) -> str:
+        return f"held.{side}" if side in self._holding else self._palms[side].frame
+
+    def palm_rotation(self, side: str) -> np.ndarray:
+        """World rotation (3, 3) of the palm on `side` at the commanded posture."""
+        self.tree.update(self.q)
+        return self.base[:3, :3] @ self.tree.pose(self.description.arm(side).palm)[:3, :3]
+
+    def shoulder(self, side: str) -> np.ndarray:
+        """World position (3,) of the shoulder on `side` at the commanded posture."""
+        self.tree.update(self.q)
+        return self._world(self.description.arm(side).shoulder)
+
+    def track(self, targets: EffectorTargets) -> None:
+        """One control period of IK towards `targets`; sends the joint targets to the servos."""
+        goals = [self._posture, Goal(self._head, self._to_base_point(targets.head), self.head_weight)]
+        for side, position in targets.hands.items():
+            task = self._palms[side] if side not in self._holding else Position(f"held.{side}")
+            goals.append(Goal(task, self._to_base_point(position)))
+        for side, rotation in targets.hand_rotations.items():
+            hold = np.eye(4)
+            hold[:3, :3] = self._to_base[:3, :3] @ rotation
+            self.tree.set_world_pose(f"hold.{side}", hold)
+            goals.append(Goal(self._orientations[side], np.zeros(3), weight=0.5))
+        for side, fingers in targets.level_hands.items():
+            if fingers is None:
+                goals.append(Goal(self._levels[side], np.array([0.5 * np.pi]), weight=0.5))
+            else:
+                heading = self._to_base[:3, :3] @ fingers
+                goals.append(Goal(self._pointing[side], np.array([0.5 * np.pi, np.arctan2(heading[1], heading[0])]), 0.5))
+        self.q = self.ik.step(self.q, goals).q
+        self.world.set_tutor_targets(self.q)
+
+    def _world(self, frame: str) -> np.ndarray:
+        return self.base[:3, :3] @ self.tree.position(frame) + self.base[:3, 3]
+
+    def _to_base_point(self, point: np.ndarray) -> np.ndarray:
+        return self._to_base[:3, :3] @ point + self._to_base[:3, 3]
