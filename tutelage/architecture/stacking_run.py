@@ -40,7 +40,6 @@ def run_scripted_stacking(
     scene = stacking_scene(seed)
     session = Session(builtin_humanoid(), scene, echo=echo)
     session.observers.extend(observers)
-    session.observers.extend(observers)
     if hands == "one":
         sequence = stack_one_handed(TOP, BOTTOM, side="left")
     else:
