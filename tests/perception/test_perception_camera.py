@@ -1,0 +1,291 @@
+"""The head camera in the world: object poses within 2 cm, ego-motion compensation, occlusion, the tutor.
+
+The sensor sees only rendered images and the POM; the tests read the world's ground
+truth to judge it.
+"""
+
+from __future__ import annotations
+
+import tutelage  # noqa: F401  (first: the package selects headless rendering before mujoco loads)
+
+# isort: split
+import math
+
+import mujoco
+import numpy as np
+import pytest
+
+from tutelage.description.objects import ObjectDescription, bottle, box, candle, candle_holder, cylinder, glass
+from tutelage.description.robot import builtin_humanoid
+from tutelage.description.tutor import builtin_tutor
+from tutelage.memory.pom import PersistentObjectMemory
+from tutelage.perception.head_camera import CameraFrame, HeadCamera
+from tutelage.perception.object_pose import axis_rotation
+from tutelage.perception.proprioception import JointEncoders
+from tutelage.scenarios.scene import (
+    BLUE,
+    GREEN,
+    RED,
+    YELLOW,
+    Placement,
+    Region,
+    SceneDescription,
+    Table,
+    place,
+    stacking_scene,
+)
+from tutelage.scenarios.world import World
+
+ROBOT = builtin_humanoid()
+TUTOR_SITES = {"head": "head_center", "left_hand": "l_palm", "right_hand": "r_palm"}
+
+
+class Rig:
+    """A world, the robot's POM with its encoders, and the head camera."""
+
+    def __init__(
+        self,
+        scene: SceneDescription,
+        known: dict[str, ObjectDescription] | None = None,
+        pom_type=PersistentObjectMemory,
+        **camera,
+    ):
+        self.world = World(ROBOT, scene, tutor=builtin_tutor())
+        self.pom = pom_type(ROBOT, known_objects=dict(scene.objects) if known is None else known)
+        self.encoders = JointEncoders(self.world, self.pom)
+        self.encoders.sense()
+        self.camera = HeadCamera(self.world, self.pom, **camera)
+
+    def set_head(self, pan: float, tilt: float, encoders: bool = True) -> None:
+        """Put the robot's head at (pan, tilt) [rad]; the encoders report it unless told not to."""
+        self._set(
+            self.world.robot_servos, self.world.joint_names, {ROBOT.head.pan_joint: pan, ROBOT.head.tilt_joint: tilt}
+        )
+        if encoders:
+            self.encoders.sense()
+
+    def set_tutor(self, **angles: float) -> None:
+        self._set(self.world.tutor_servos, self.world.tutor_servos.joint_names, angles)
+
+    def _set(self, servos, names: list[str], angles: dict[str, float]) -> None:
+        q = self.world.data.qpos[servos.qpos].copy()
+        for name, angle in angles.items():
+            q[names.index(name)] = angle
+        self.world.data.qpos[servos.qpos] = q
+        self.world.data.ctrl[servos.ctrl] = q
+        mujoco.mj_forward(self.world.model, self.world.data)
+
+    def move_object(self, name: str, position, rotation: np.ndarray | None = None) -> None:
+        """Teleport an object's frame (bottom centre) to a world position (upright unless `rotation` (3, 3))."""
+        quat = np.array([1.0, 0.0, 0.0, 0.0])
+        if rotation is not None:
+            mujoco.mju_mat2Quat(quat, np.ascontiguousarray(rotation).ravel())
+        address = self.world.model.joint(f"{name}:free").qposadr[0]
+        self.world.data.qpos[address : address + 7] = np.concatenate([position, quat])
+        self.world.data.qvel[self.world.model.joint(f"{name}:free").dofadr[0] :][:6] = 0.0
+        mujoco.mj_forward(self.world.model, self.world.data)
+
+    def run(self, seconds: float) -> list[CameraFrame]:
+        """Step the world with the robot holding still, sensing each period; the frames taken."""
+        frames = []
+        for _ in range(round(seconds / 0.01)):
+            self.world.step()
+            self.encoders.sense()
+            frame = self.camera.sense()
+            if frame is not None:
+                frames.append(frame)
+        return frames
+
+    def error(self, frame: CameraFrame, name: str) -> float:
+        """Distance [m] of the detected object frame from the true one."""
+        return float(np.linalg.norm(frame.objects()[name].position - self.world.object_pose(name).position))
+
+
+def four_colours(seed: int = 0) -> SceneDescription:
+    """Red, green and yellow cylinders and a blue box, apart and in view of the resting head."""
+    objects = [
+        cylinder("red", radius=0.028, height=0.08, rgba=RED),
+        cylinder("green", radius=0.032, height=0.10, rgba=GREEN),
+        box("blue", (0.05, 0.08, 0.06), rgba=BLUE),
+        cylinder("yellow", radius=0.03, height=0.07, rgba=YELLOW),
+    ]
+    spots = {"red": (0.42, 0.22), "green": (0.47, -0.18), "blue": (0.56, 0.05), "yellow": (0.38, -0.01)}
+    return place(objects, {n: Region((x, x), (y, y)) for n, (x, y) in spots.items()}, seed)
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2, 3])
+def test_stacking_objects_are_placed_within_2cm_and_upright(seed):
+    rig = Rig(stacking_scene(seed))
+    frame = rig.camera.capture()
+    assert set(frame.objects()) == {"red", "green"}
+    for name, detection in frame.objects().items():
+        assert rig.error(frame, name) < 0.02
+        assert detection.angle == 0.0
+        np.testing.assert_allclose(detection.pose[:3, 2], [0.0, 0.0, 1.0], atol=1e-9)
+        assert rig.pom.objects[name].last_update == frame.time
+        assert rig.pom.confidence(name) > 0.99
+
+
+def test_four_differently_coloured_objects_within_2cm_and_the_box_yaw():
+    rig = Rig(four_colours())
+    frame = rig.camera.capture()
+    assert set(frame.objects()) == {"red", "green", "blue", "yellow"}
+    for name in frame.objects():
+        assert rig.error(frame, name) < 0.02, name
+    # A box is not symmetric about its axis: its yaw is fitted (modulo its half turn).
+    true_yaw = rig.world.scene.placements["blue"].yaw
+    pose = frame.objects()["blue"].pose
+    yaw = math.atan2(pose[1, 0], pose[0, 0])
+    assert abs((yaw - true_yaw + math.pi / 2) % math.pi - math.pi / 2) < math.radians(5.0)
+
+
+@pytest.mark.parametrize(("pan", "tilt"), [(0.35, 0.6), (-0.35, 0.95), (0.15, 1.1)])
+def test_ego_motion_compensation_with_the_head_turned(pan, tilt):
+    rig = Rig(four_colours())
+    rig.set_head(pan, tilt)
+    frame = rig.camera.capture()
+    assert len(frame.objects()) >= 2
+    for name in frame.objects():
+        assert rig.error(frame, name) < 0.02, name
+
+
+def test_a_stale_head_pose_would_misplace_the_objects():
+    """The camera pose comes from the robot's own kinematics: without the encoders' reading it is wrong."""
+    rig = Rig(stacking_scene(0))
+    rig.set_head(0.3, 0.6, encoders=False)
+    frame = rig.camera.capture()
+    assert all(rig.error(frame, name) > 0.05 for name in frame.objects())
+
+
+@pytest.mark.parametrize("degrees", [-40.0, -15.0, 25.0, 50.0])
+def test_a_tilt_about_the_optical_axis_is_measured(degrees):
+    rig = Rig(stacking_scene(0))
+    axis = rig.pom.tree.pose(ROBOT.head.optical_frame)[:3, 2]
+    truth = rig.world.object_pose("green").position + [0.0, 0.0, 0.05]
+    rig.move_object("green", truth, axis_rotation(axis, math.radians(degrees)))
+    frame = rig.camera.capture()
+    detection = frame.objects()["green"]
+    assert math.degrees(detection.angle) == pytest.approx(degrees, abs=3.0)
+    assert rig.error(frame, "green") < 0.02
+    assert frame.objects()["red"].angle == 0.0
+
+
+def test_frames_come_at_the_camera_rate():
+    rig = Rig(stacking_scene(0), rate_hz=10.0)
+    times = [frame.time for frame in rig.run(1.0)]
+    np.testing.assert_allclose(times, 0.01 + 0.1 * np.arange(10), atol=1e-9)
+
+
+def test_an_object_hidden_under_the_table_is_not_updated_and_its_confidence_decays():
+    rig = Rig(stacking_scene(1), rate_hz=2.0)
+    first = rig.camera.capture()
+    assert set(first.objects()) == {"red", "green"}
+    seen_at = rig.pom.pose("red")[:3, 3].copy()
+    rig.move_object("red", [0.5, 0.2, 0.3])  # under the table top
+    frames = rig.run(8.5)
+    assert all("red" not in frame.objects() and "green" in frame.objects() for frame in frames)
+    assert rig.pom.objects["red"].last_update == first.time
+    np.testing.assert_allclose(rig.pom.pose("red")[:3, 3], seen_at)
+    assert rig.pom.confidence("red") < 0.3
+    assert rig.pom.confidence("green") > 0.99
+
+
+def test_an_object_out_of_view_is_not_updated_until_it_is_seen_again():
+    rig = Rig(stacking_scene(0))
+    rig.camera.capture()
+    rig.run(0.5)
+    rig.set_head(1.3, 0.75)  # looking far to the left: green (on the right) is out of view
+    moved = rig.world.object_pose("green").position + [0.05, 0.03, 0.0]
+    rig.move_object("green", moved)
+    frame = rig.camera.capture()
+    assert "green" not in frame.objects()
+    assert rig.pom.objects["green"].last_update < frame.time
+    rig.set_head(0.0, 0.75)
+    again = rig.camera.capture()
+    assert rig.error(again, "green") < 0.02
+    assert rig.pom.objects["green"].last_update == again.time
+
+
+@pytest.mark.parametrize(("wall_y", "seen"), [(0.245, False), (0.31, True)])
+def test_an_object_mostly_hidden_behind_another_is_rejected_as_occluded(wall_y, seen):
+    """A tall wall the robot does not know stands in front of red: covering most of it, or beside it."""
+    red = cylinder("red", radius=0.028, height=0.08, rgba=RED)
+    wall = box("wall", (0.02, 0.16, 0.2), rgba=BLUE)
+    scene = SceneDescription(
+        Table(), {"red": red, "wall": wall}, {"red": Placement(0.45, 0.2), "wall": Placement(0.40, wall_y)}, 0
+    )
+    rig = Rig(scene, known={"red": red})
+    frame = rig.camera.capture()
+    assert ("red" in frame.objects()) == seen
+    assert ("red" in rig.pom.objects) == seen
+    if seen:
+        assert rig.error(frame, "red") < 0.02
+    else:
+        (rejection,) = [r for r in frame.rejected if r.label == "red"]
+        assert "occluded" in rejection.reason
+
+
+def test_no_detection_of_known_objects_that_are_not_in_the_scene():
+    scene = stacking_scene(2)
+    distractors = [
+        box("blue_box", (0.05, 0.07, 0.06), BLUE),
+        cylinder("yellow", 0.03, 0.07, YELLOW),
+        candle(),
+        candle_holder(),
+        glass(),
+        bottle(),
+    ]
+    rig = Rig(scene, known={**scene.objects, **{d.name: d for d in distractors}})
+    for pan, tilt in [(0.0, 0.75), (0.4, 0.5), (-0.4, 1.0), (0.0, 0.0)]:
+        rig.set_head(pan, tilt)
+        assert set(rig.camera.capture().objects()) <= {"red", "green"}
+    assert set(rig.pom.objects) == {"red", "green"}
+
+
+def test_the_tutors_head_is_found_when_the_robot_looks_up():
+    rig = Rig(stacking_scene(0))
+    rig.set_head(0.0, 0.0)
+    parts = rig.camera.capture().tutor_parts()
+    assert "head" in parts
+    assert np.linalg.norm(parts["head"] - rig.world.tutor_site_pose("head_center").position) < 0.02
+
+
+def test_the_tutors_hands_are_found_on_their_own_sides():
+    rig = Rig(stacking_scene(0))
+    rig.set_head(0.0, 0.35)
+    parts = rig.camera.capture().tutor_parts()
+    assert {"left_hand", "right_hand"} <= set(parts)
+    for side in ("left_hand", "right_hand"):
+        assert np.linalg.norm(parts[side] - rig.world.tutor_site_pose(TUTOR_SITES[side]).position) < 0.04
+    assert parts["left_hand"][1] < parts["right_hand"][1]  # facing the robot, the tutor's left is the world's -y
+
+
+def test_a_raised_left_hand_is_the_left_hand_not_the_head():
+    rig = Rig(stacking_scene(0))
+    rig.set_tutor(l_shoulder_pitch=-2.5)
+    rig.set_head(0.0, -0.45)
+    parts = rig.camera.capture().tutor_parts()
+    assert set(parts) == {"head", "left_hand"}
+    for part, position in parts.items():
+        assert np.linalg.norm(position - rig.world.tutor_site_pose(TUTOR_SITES[part]).position) < 0.04, part
+    assert parts["left_hand"][2] > parts["head"][2]
+
+
+class RecordingMemory(PersistentObjectMemory):
+    """A POM that records the tutor reports it gets."""
+
+    def __init__(self, *args, **kwargs) -> None:
+        super().__init__(*args, **kwargs)
+        self.tutor_reports: list[tuple[dict[str, np.ndarray], float]] = []
+
+    def observe_tutor(self, parts: dict[str, np.ndarray], time: float) -> None:
+        self.tutor_reports.append((parts, time))
+
+
+def test_the_tutor_is_reported_to_the_memory():
+    rig = Rig(stacking_scene(0), pom_type=RecordingMemory)
+    rig.set_head(0.0, 0.0)
+    frame = rig.camera.capture()
+    assert [(sorted(parts), time) for parts, time in rig.pom.tutor_reports] == [
+        (sorted(frame.tutor_parts()), frame.time)
+    ]
