@@ -190,16 +190,19 @@ def test_an_object_hidden_under_the_table_is_not_updated_and_its_confidence_deca
     assert rig.pom.confidence("green") > 0.99
 
 
-def test_an_object_out_of_view_is_not_updated_until_it_is_seen_again():
+def test_an_object_out_of_view_or_cut_off_is_not_updated_until_it_is_seen_again():
     rig = Rig(stacking_scene(0))
     rig.camera.capture()
     rig.run(0.5)
-    rig.set_head(1.3, 0.75)  # looking far to the left: green (on the right) is out of view
     moved = rig.world.object_pose("green").position + [0.05, 0.03, 0.0]
     rig.move_object("green", moved)
-    frame = rig.camera.capture()
-    assert "green" not in frame.objects()
-    assert rig.pom.objects["green"].last_update < frame.time
+    # Looking to the left, green (on the right) is first cut off by the image border, then out of view.
+    for pan, reason in [(0.7, "cut off by the image border"), (1.3, None)]:
+        rig.set_head(pan, 0.75)
+        frame = rig.camera.capture()
+        assert "green" not in frame.objects()
+        assert [r.reason for r in frame.rejected if r.label == "green"] == ([reason] if reason else [])
+        assert rig.pom.objects["green"].last_update < frame.time
     rig.set_head(0.0, 0.75)
     again = rig.camera.capture()
     assert rig.error(again, "green") < 0.02

@@ -12,9 +12,10 @@ Each frame (at the camera's rate):
    against the moments of its predicted upright silhouette (`object_pose`); its position
    (and, for shapes not symmetric about their axis, its yaw) from fitting its known
    shape to the points.
-5. A blob is that object only if the fit is good and its area is close to the area the
-   object should show at that pose: much smaller means occluded or out of view, much
-   larger means merged with something of its colour. Such objects are not updated.
+5. A blob is that object only if it is not cut off by the image border, the fit is good
+   and its area is close to the area the object should show at that pose: much smaller
+   means occluded, much larger means merged with something of its colour. Objects
+   without such a blob (out of view, hidden, occluded) are not updated.
 6. Objects are reported with `pom.observe`, the tutor's head and hands with
    `pom.observe_tutor` (where the POM has it).
 
@@ -46,7 +47,8 @@ class DetectionLimits:
 
     Attributes:
         min_visible: the least blob area as a fraction of the predicted silhouette's;
-            smaller blobs are occluded or cut off by the image border.
+            smaller blobs are occluded. (Blobs cut off by the image border are never
+            taken: what is left of them does not place the object reliably.)
         max_oversize: the largest such fraction; larger blobs hold more than the object.
         max_rms: the largest robust RMS [m] of the points' distances to the fitted shape.
         min_inliers: the least fraction of points within 4 mm of the fitted shape.
@@ -299,6 +301,8 @@ class HeadCamera:
                 kept for shapes symmetric about their axis and is the first guess for others).
         """
         limits, intrinsics, shape = self.limits, self.intrinsics, self.shapes[name]
+        if blob.touches_border(intrinsics.width, intrinsics.height):
+            return "cut off by the image border"
         z = depth[blob.rows, blob.cols]
         near = z < limits.max_range
         if near.sum() < limits.min_points:

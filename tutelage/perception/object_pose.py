@@ -24,14 +24,14 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 
+from tutelage.memory.kinematic_tree import skew
 from tutelage.perception.camera_geometry import PinholeIntrinsics, inverse_transform_points, transform_points
 from tutelage.perception.object_shape import ObjectShape, rotation_z
 
 
 def axis_rotation(axis: np.ndarray, angle: float) -> np.ndarray:
     """Rotation (3, 3) by `angle` [rad] about the unit vector `axis` (3,) (Rodrigues)."""
-    x, y, z = axis
-    k = np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
+    k = skew(axis)
     return np.eye(3) + math.sin(angle) * k + (1.0 - math.cos(angle)) * (k @ k)
 
 
@@ -227,7 +227,7 @@ def _linearise(
     jacobian = np.empty((points.shape[0], 5))
     jacobian[:, :3] = -world_gradient
     jacobian[:, 3] = gradient[:, 0] * local[:, 1] - gradient[:, 1] * local[:, 0]
-    jacobian[:, 4] = -np.einsum("ni,ni->n", world_gradient, np.cross(axis, offset))
+    jacobian[:, 4] = -np.einsum("ni,ni->n", world_gradient, offset @ skew(axis).T)
     a = np.abs(d)
     rho = np.where(a <= scale, d**2, 2.0 * scale * a - scale**2)
     return float(rho.sum()), d, jacobian
