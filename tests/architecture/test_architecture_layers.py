@@ -24,10 +24,11 @@ FORBIDDEN = {
 }
 
 
-# The tutor's body in the world is moved with the same kinematics library as the robot
-# (tree, task descriptors, null-space IK); that shares code, not the robot's mind.
+# The tutor's body in the world, and the robot's model of the tutor in perception, are
+# fitted with the same kinematics library as the robot's controller (tree, task
+# descriptors, null-space IK); that shares code, not the robot's mind.
 KINEMATICS_LIBRARY = {"tutelage.memory.kinematic_tree", "tutelage.control.tasks", "tutelage.control.ik"}
-ALLOWED = {"scenarios": KINEMATICS_LIBRARY}
+ALLOWED = {"scenarios": KINEMATICS_LIBRARY, "perception": KINEMATICS_LIBRARY}
 
 
 def _imports(path: Path) -> set[str]:

@@ -56,8 +56,33 @@ def test_release_onto_another_object_makes_it_a_child(pom: PersistentObjectMemor
     assert pom.tree.parent("red") == "green" and pom.holder("red") is None
     green = pom.pose("green").copy()
     red = pom.pose("red").copy()
-    pom.observe("green", green @ _pose(0.05, 0.0, 0.0), 1.0)
-    np.testing.assert_allclose(pom.pose("red")[:3, 3], red[:3, 3] + [0.05, 0, 0], atol=1e-12)
+    for k in range(30):  # the tracker sees green moved; the filters settle on it
+        pom.observe("green", green @ _pose(0.05, 0.0, 0.0), 1.0 + 0.01 * k)
+    np.testing.assert_allclose(pom.pose("red")[:3, 3], red[:3, 3] + [0.05, 0, 0], atol=1e-5)
+
+
+def test_positions_are_filtered_median_then_low_pass(pom: PersistentObjectMemory):
+    base = pom.pose("green")[:3, 3].copy()
+    rng = np.random.default_rng(0)
+    estimates = []
+    for k in range(200):
+        noisy = pom.pose("green").copy()
+        noisy[:3, 3] = base + rng.normal(0.0, 0.003, 3)
+        if k == 100:
+            noisy[:3, 3] += [0.5, 0.0, 0.0]  # a single wild reading
+        pom.observe("green", noisy, 1.0 + 0.01 * k)
+        estimates.append(pom.pose("green")[:3, 3].copy())
+    estimates = np.array(estimates)
+    assert np.abs(estimates[100:103, 0] - base[0]).max() < 0.01, "the median rejects the outlier"
+    assert np.std(estimates[20:100, 1]) < 0.5 * 0.003, "the low-pass halves the jitter"
+
+
+def test_a_held_object_moves_with_the_body_schema_not_the_sensor(pom: PersistentObjectMemory):
+    pom.attach("red", to="left")
+    before = pom.pose("red").copy()
+    pom.observe("red", before @ _pose(0.1, 0.0, 0.0), 5.0)
+    np.testing.assert_allclose(pom.pose("red"), before)
+    assert pom.confidence("red") > 0.99
 
 
 def test_attach_errors_name_what_is_wrong(pom: PersistentObjectMemory):

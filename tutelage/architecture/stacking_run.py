@@ -40,6 +40,8 @@ def run_scripted_stacking(
     scene = stacking_scene(seed)
     session = Session(builtin_humanoid(), scene, echo=echo)
     session.observers.extend(observers)
+    if not session.run_until(lambda: {TOP, BOTTOM} <= set(session.pom.objects), max_time=2.0):
+        raise RuntimeError(f"the robot did not see {TOP!r} and {BOTTOM!r} within 2 s")
     if hands == "one":
         sequence = stack_one_handed(TOP, BOTTOM, side="left")
     else:

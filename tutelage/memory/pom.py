@@ -1,10 +1,16 @@
 """The Persistent Object Memory (POM): the robot's picture of the world (paper Sect. 3.1).
 
-One kinematic tree holds the robot's links, the predefined static elements (the table)
-and every object a sensor has reported. Objects enter and move only through
-`observe`, which sensors call; each object carries its description (shape, feature
-points), the time of its last sensor update and the confidence of eq. (1) derived from
-it. Body-schema operations (`attach`, `release`) re-parent an object in the tree.
+One kinematic tree holds the robot's links, the predefined static elements (the table),
+every object a sensor has reported and the tutor. Objects enter and move only through
+`observe`, which sensors call; positions pass a median and a low-pass filter; each
+object carries its description (shape, feature points), the time of its last sensor
+update and the confidence of eq. (1) derived from it. Body-schema operations
+(`attach`, `release`) re-parent an object in the tree; while the robot holds an
+object, the body schema carries it and sensor reports only refresh its confidence
+(the paper freezes the scene while the robot acts). The tutor's sensed head and hands
+are kept as percepts for the tutor model (`tutelage.perception.tutor_model`), which
+writes the tutor's estimated posture back as `tutor`. Linked objects L1, L2, ... are
+bindings to object names, set by the attention system.
 
 Frame names: an object's frame is its name ("red"); its feature points are the nodes
 "red.top", "red.center" and "red.bottom"; the robot's frames keep their model names.
@@ -13,13 +19,17 @@ Frame names: an object's frame is its name ("red"); its feature points are the n
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
 from tutelage.description.objects import FEATURE_POINTS, ObjectDescription, Part
 from tutelage.description.robot import RobotDescription
+from tutelage.memory.filters import MedianLowPass
 from tutelage.memory.kinematic_tree import WORLD, KinematicTree, RobotKinematics
+
+REAPPEARANCE_GAP = 1.0
+"""An object unseen for longer than this [s] restarts its filter where it is seen again."""
 
 
 def confidence(age: float, a: float = -2.0, b: float = 15.0) -> float:
@@ -46,6 +56,39 @@ class ObjectRecord:
     description: ObjectDescription
     last_update: float
     holder: str | None = None
+    filter: MedianLowPass = field(default_factory=MedianLowPass)
+    missed_since: float | None = None
+
+
+@dataclass(frozen=True)
+class Percept:
+    """A sensed position of a part of the tutor: world position (3,) [m] at `time` [s]."""
+
+    position: np.ndarray
+    time: float
+
+
+@dataclass
+class TutorState:
+    """The tutor as the tutor model estimates it.
+
+    Attributes:
+        time: when it was last updated [s].
+        q: the tutor model's joint angles [rad], ordered like its model's joints.
+        base: the tutor's frame in the world, shape (4, 4).
+        parts: world positions (3,) of "head", "left_hand", "right_hand",
+            "left_shoulder", "right_shoulder".
+        seen: the parts a sensor reported at the last update.
+    """
+
+    time: float
+    q: np.ndarray
+    base: np.ndarray
+    parts: dict[str, np.ndarray]
+    seen: frozenset[str]
+
+
+TUTOR_PARTS = ("head", "left_hand", "right_hand")
 
 
 def feature_frame(name: str, feature: str) -> str:
@@ -78,6 +121,9 @@ class PersistentObjectMemory:
             self.tree.add(element.name, WORLD, element.pose)
         self.objects: dict[str, ObjectRecord] = {}
         self.time = 0.0
+        self.tutor_percepts: dict[str, Percept] = {}
+        self.tutor: TutorState | None = None
+        self.linked: dict[str, str | None] = {}
 
     # -- sensing -------------------------------------------------------------------------
 
@@ -102,13 +148,61 @@ class PersistentObjectMemory:
                 local[:3, 3] = description.feature_point(feature)
                 self.tree.add(feature_frame(name, feature), name, local)
             self.objects[name] = ObjectRecord(description, time)
+            self.objects[name].filter(pose[:3, 3], time)
             return
-        self.tree.set_world_pose(name, pose)
-        self.objects[name].last_update = time
+        record = self.objects[name]
+        if time - record.last_update > REAPPEARANCE_GAP:
+            record.filter.reset()
+        record.last_update = time
+        record.missed_since = None
+        if record.holder is not None:
+            return
+        steadied = pose.copy()
+        steadied[:3, 3] = record.filter(pose[:3, 3], time)
+        self.tree.set_world_pose(name, steadied)
+
+    def missed(self, name: str, time: float) -> None:
+        """A sensor looked for object `name` where it should be and did not find it (hidden, occluded)."""
+        self.time = max(self.time, time)
+        record = self.objects.get(name)
+        if record is not None and record.missed_since is None:
+            record.missed_since = time
+
+    def unseen_for(self, name: str) -> float:
+        """How long [s] sensors have been missing object `name` (0 while it is seen or merely out of view)."""
+        record = self._record(name)
+        return 0.0 if record.missed_since is None else self.time - record.missed_since
+
+    def observe_tutor(self, parts: dict[str, np.ndarray], time: float) -> None:
+        """A sensor saw parts of the tutor ("head", "left_hand", "right_hand") at world positions (3,)."""
+        self.time = max(self.time, time)
+        for part, position in parts.items():
+            if part not in TUTOR_PARTS:
+                raise KeyError(f"unknown tutor part {part!r}; parts are {list(TUTOR_PARTS)}")
+            self.tutor_percepts[part] = Percept(np.asarray(position, dtype=float), time)
 
     def confidence(self, name: str) -> float:
         """Confidence in object `name` now, eq. (1) of the time since its last update."""
         return confidence(self.time - self._record(name).last_update)
+
+    # -- linked objects ------------------------------------------------------------------
+
+    def bind(self, linked: dict[str, str | None]) -> None:
+        """Set the linked objects, e.g. {"L1": "red", "L2": None} (None: bound to the world)."""
+        for role, name in linked.items():
+            if name is not None:
+                self._record(name)
+        self.linked = dict(linked)
+
+    def resolve(self, frame: str) -> str:
+        """A frame named on linked objects as a tree frame: "L1.bottom" -> "red.bottom" (or "world")."""
+        role, _, feature = frame.partition(".")
+        if role not in self.linked:
+            return frame
+        name = self.linked[role]
+        if name is None:
+            return WORLD
+        return feature_frame(name, feature) if feature else name
 
     # -- body schema ---------------------------------------------------------------------
 

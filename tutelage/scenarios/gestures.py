@@ -79,9 +79,11 @@ HandOrientation = Free | Level | Aligned | Hold | Tilted
 
 @dataclass(frozen=True)
 class Above:
-    """A hand target straight above (or below) wherever the hand is when the keyframe starts, at height `z` [m]."""
+    """A hand target straight above wherever the hand is when the keyframe starts, at height `z` [m]
+    or `by` [m] higher, whichever is higher."""
 
-    z: float
+    z: float = -np.inf
+    by: float = 0.0
 
 
 @dataclass
@@ -170,9 +172,9 @@ class Gesture(ABC):
     def plan(self, view: TutorView, style: Style) -> list[Keyframe]:
         """The keyframes of this gesture, planned from the world as it is now."""
 
-    def objects(self) -> list[str]:
-        """The objects this gesture names (checked against the scene)."""
-        return [getattr(self, f.name) for f in fields(self) if f.name in ("object", "onto", "into") and getattr(self, f.name)]
+    def objects(self) -> dict[str, str]:
+        """The objects this gesture names, by field (checked against the scene)."""
+        return {f.name: getattr(self, f.name) for f in fields(self) if f.name in ("object", "onto", "into") and getattr(self, f.name)}
 
     def hand_for(self, view: TutorView, obj: str) -> str:
         """The hand to use: the one given, else the tutor's hand on the object's side."""
@@ -301,8 +303,10 @@ def _to_rest(view: TutorView, sides: tuple[str, ...], style: Style) -> list[Keyf
 
 
 def _let_go_and_rest(view: TutorView, side: str, style: Style) -> list[Keyframe]:
-    """Let go, back the palm up out of the object's way, and return to rest."""
-    return [Keyframe(0.25, events=(Release(side),), orientations={side: Level()})] + _to_rest(view, (side,), style)
+    """Hold still a moment (the arm catches up), let go, and return to rest."""
+    settle, let_go = Keyframe(0.35), Keyframe(0.2, events=(Release(side),))
+    up = Keyframe(style.time(0.4), hands={side: Above(by=0.1)}, orientations={side: Level()})
+    return [settle, let_go, up] + _to_rest(view, (side,), style)
 
 
 def _head_for(view: TutorView, hand: np.ndarray) -> np.ndarray:
@@ -336,7 +340,7 @@ def _over_edge(view: TutorView, hidden: np.ndarray) -> np.ndarray:
 
 @dataclass
 class Tap(Gesture):
-    """Tap an object on its top with the palm, `times` times, nudging it a little towards the robot."""
+    """Tap an object from the side with the palm, fingers level, `times` times, nudging it a little."""
 
     object: str
     hand: str | None = None
@@ -345,23 +349,18 @@ class Tap(Gesture):
 
     def plan(self, view: TutorView, style: Style) -> list[Keyframe]:
         side = self.hand_for(view, self.object)
-        top = _top_of(view, self.object)
-        nudge = view.object_position(self.object) - view.base_position()
-        nudge[2] = 0.0
-        nudge *= 0.012 / np.linalg.norm(nudge)
-        above = top + [0.0, 0.0, 0.07]
-        press = top + [0.0, 0.0, 0.010]
+        description = view.object_description(self.object)
+        direction, fingers = _approach(view, self.object, side, style)
+        centre = view.object_position(self.object) + [0.0, 0.0, 0.5 * description.height]
+        touch = centre + direction * (description.proxy.size[0] + 0.015)
+        away = touch + direction * 0.07
         frames = _from_rest(view, side, style)
         frames.append(
-            Keyframe(style.time(1.0), head=_head_for(view, above), hands={side: above},
-                     orientations={side: _palm_down(view, self.object, side)})
+            Keyframe(style.time(1.0), head=_head_for(view, away), hands={side: away}, orientations={side: Level(tuple(fingers))})
         )
-        for k in range(self.times):
-            frames += [
-                Keyframe(style.time(0.2), hands={side: press + k * nudge}),
-                Keyframe(style.time(0.15), hands={side: press + (k + 1) * nudge}),
-                Keyframe(style.time(0.2), hands={side: above + (k + 1) * nudge}),
-            ]
+        for k in range(1, self.times + 1):
+            push = touch - direction * 0.015 * k  # each tap pushes the object about a centimetre further
+            frames += [Keyframe(style.time(0.35), hands={side: push}), Keyframe(style.time(0.3), hands={side: away})]
         return frames + _to_rest(view, (side,), style)
 
 
@@ -426,6 +425,7 @@ class Hide(Gesture):
             Keyframe(style.time(0.6), hands={side: lift}),
             Keyframe(style.time(0.8), head=head, hands={side: _over_edge(view, hidden)}),
             Keyframe(style.time(0.7), hands={side: hidden}),
+            Keyframe(0.6, hands={side: hidden}),
         ]
 
 

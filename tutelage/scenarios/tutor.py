@@ -71,7 +71,7 @@ class WorldView:
         return self.body.shoulder(side)
 
     def hidden_place(self, side: str) -> np.ndarray:
-        """Beside the tutor's hip, below the table top: out of the robot's sight and the tracker's range."""
+        """Beside the tutor's hip, as low as the arm reaches: out of the robot's sight and the tracker's range."""
         base = self.base_position()
         sign = 1.0 if side == "right" else -1.0
         return np.array([base[0] - 0.05, base[1] + sign * 0.42, self.table_height - 0.17])
@@ -184,7 +184,8 @@ class ScriptedTutor:
                 self._orient(side, mode)
             for side, goal in frame.hands.items():
                 if isinstance(goal, Above):
-                    frame.hands[side] = np.array([*self.targets.hands[side][:2], goal.z])
+                    here = self.targets.hands[side]
+                    frame.hands[side] = np.array([here[0], here[1], max(goal.z, here[2] + goal.by)])
         self._from = self.targets.copy()
 
     def _orient(self, side: str, mode: HandOrientation) -> None:

@@ -142,19 +142,19 @@
     <position name="waist_roll" joint="waist_roll" kp="2000" kv="200"/>
     <position name="neck_pitch" joint="neck_pitch" kp="200" kv="15"/>
     <position name="neck_yaw" joint="neck_yaw" kp="200" kv="15"/>
-    <position name="l_shoulder_pitch" joint="l_shoulder_pitch" kp="600" kv="40"/>
-    <position name="l_shoulder_roll" joint="l_shoulder_roll" kp="600" kv="40"/>
-    <position name="l_shoulder_yaw" joint="l_shoulder_yaw" kp="400" kv="25"/>
-    <position name="l_elbow" joint="l_elbow" kp="400" kv="25"/>
-    <position name="l_forearm_roll" joint="l_forearm_roll" kp="150" kv="8"/>
-    <position name="l_wrist_pitch" joint="l_wrist_pitch" kp="150" kv="8"/>
-    <position name="l_wrist_roll" joint="l_wrist_roll" kp="150" kv="8"/>
-    <position name="r_shoulder_pitch" joint="r_shoulder_pitch" kp="600" kv="40"/>
-    <position name="r_shoulder_roll" joint="r_shoulder_roll" kp="600" kv="40"/>
-    <position name="r_shoulder_yaw" joint="r_shoulder_yaw" kp="400" kv="25"/>
-    <position name="r_elbow" joint="r_elbow" kp="400" kv="25"/>
-    <position name="r_forearm_roll" joint="r_forearm_roll" kp="150" kv="8"/>
-    <position name="r_wrist_pitch" joint="r_wrist_pitch" kp="150" kv="8"/>
-    <position name="r_wrist_roll" joint="r_wrist_roll" kp="150" kv="8"/>
+    <position name="l_shoulder_pitch" joint="l_shoulder_pitch" kp="2500" kv="120"/>
+    <position name="l_shoulder_roll" joint="l_shoulder_roll" kp="2500" kv="120"/>
+    <position name="l_shoulder_yaw" joint="l_shoulder_yaw" kp="1600" kv="80"/>
+    <position name="l_elbow" joint="l_elbow" kp="1600" kv="80"/>
+    <position name="l_forearm_roll" joint="l_forearm_roll" kp="400" kv="15"/>
+    <position name="l_wrist_pitch" joint="l_wrist_pitch" kp="400" kv="15"/>
+    <position name="l_wrist_roll" joint="l_wrist_roll" kp="400" kv="15"/>
+    <position name="r_shoulder_pitch" joint="r_shoulder_pitch" kp="2500" kv="120"/>
+    <position name="r_shoulder_roll" joint="r_shoulder_roll" kp="2500" kv="120"/>
+    <position name="r_shoulder_yaw" joint="r_shoulder_yaw" kp="1600" kv="80"/>
+    <position name="r_elbow" joint="r_elbow" kp="1600" kv="80"/>
+    <position name="r_forearm_roll" joint="r_forearm_roll" kp="400" kv="15"/>
+    <position name="r_wrist_pitch" joint="r_wrist_pitch" kp="400" kv="15"/>
+    <position name="r_wrist_roll" joint="r_wrist_roll" kp="400" kv="15"/>
   </actuator>
 </mujoco>

@@ -1,0 +1,127 @@
+"""The scripted tutor: scripts are checked before they run, gestures really move objects."""
+
+import numpy as np
+import pytest
+
+from tutelage.description.robot import builtin_humanoid
+from tutelage.description.tutor import builtin_tutor
+from tutelage.scenarios import gestures as g
+from tutelage.scenarios.scene import attention_scene, stacking_scene
+from tutelage.scenarios.tutor import ScriptedTutor
+from tutelage.scenarios.tutor_script import ScriptError, TutorScript, load_script, script_from_dict
+from tutelage.scenarios.world import World
+
+GOOD = """
+[scene]
+builtin = "attention"
+
+[[steps]]
+do = "tap"
+object = "red"
+
+[[steps]]
+do = "pick_and_place"
+object = "red"
+onto = "green"
+
+[[steps]]
+do = "raise_hand"
+hand = "both"
+"""
+
+
+def test_a_script_file_is_read(tmp_path):
+    path = tmp_path / "teach.toml"
+    path.write_text(GOOD)
+    script = load_script(path, seed=0)
+    assert [s.kind for s in script.steps] == ["tap", "pick_and_place", "raise_hand"]
+    assert script.steps[1].onto == "green" and set(script.scene.objects) == {"red", "green", "blue"}
+
+
+@pytest.mark.parametrize(
+    "step, message",
+    [
+        ({"do": "tap", "object": "blu"}, r"step 1 \(tap\): field 'object': unknown object 'blu'"),
+        ({"do": "taps", "object": "red"}, r"step 1: field 'do' must be one of"),
+        ({"do": "raise_hand", "hand": "middle"}, r"step 1 \(raise_hand\): field 'hand' must be one of"),
+        ({"do": "wait", "seconds": -1}, r"field 'seconds' must be a positive number"),
+        ({"do": "show", "object": "red", "at": [0.4, 0.1]}, r"'red' is not hidden"),
+        ({"do": "pick_and_place", "object": "red"}, r"give exactly one of 'onto'"),
+        ({"do": "move", "object": "red", "to": [0.4]}, r"field 'to' must be \[x, y\]"),
+        ({"do": "pour", "object": "red", "into": "green"}, r"'red' is a cylinder, not a container"),
+        ({"do": "tap", "object": "red", "speed": 2}, r"unknown field 'speed'"),
+        ({"do": "point"}, r"missing field\(s\) \['object'\]"),
+    ],
+)
+def test_script_errors_name_the_step_and_field(step, message):
+    with pytest.raises(ScriptError, match=message):
+        script_from_dict({"scene": {"builtin": "attention"}, "steps": [step]}, seed=0, where="teach.toml")
+
+
+def test_syntax_errors_name_the_file_and_line(tmp_path):
+    path = tmp_path / "broken.toml"
+    path.write_text('[scene]\nbuiltin = "attention"\n[[steps]]\ndo = tap\n')
+    with pytest.raises(ScriptError, match=r"broken.toml: not valid TOML: .*line 4"):
+        load_script(path, seed=0)
+
+
+def test_the_python_api_checks_too():
+    with pytest.raises(ScriptError, match="hidden"):
+        TutorScript(attention_scene(0), [g.Hide("blue"), g.Tap("blue")])
+
+
+def _play(world: World, steps: list, seed: int = 0, limit: float = 40.0, linger: float = 1.0) -> ScriptedTutor:
+    """Play `steps`, then let the tutor hold its last pose for `linger` seconds."""
+    tutor = ScriptedTutor(world, steps, seed)
+    while not tutor.done and world.time < limit:
+        tutor.step(world.time)
+        world.step()
+    assert tutor.done
+    end = world.time + linger
+    while world.time < end:
+        tutor.step(world.time)
+        world.step()
+    return tutor
+
+
+def test_the_tutor_really_puts_one_object_on_another():
+    world = World(builtin_humanoid(), stacking_scene(2), tutor=builtin_tutor())
+    _play(world, [g.PickAndPlace("red", onto="green")])
+    for _ in range(100):
+        world.step()
+    red, green_top = world.object_pose("red").position, world.feature_point("green", "top")
+    assert np.hypot(*(red - green_top)[:2]) < 0.015 and abs(red[2] - green_top[2]) < 0.005
+    assert world.in_contact("red", "green")
+
+
+def test_hide_takes_an_object_off_the_table_and_show_brings_it_back():
+    world = World(builtin_humanoid(), attention_scene(1), tutor=builtin_tutor())
+    tutor = ScriptedTutor(world, [g.Hide("blue"), g.Wait(1.0), g.Show("blue", at=(0.47, 0.0))], seed=0)
+    lowest = np.inf
+    while not tutor.done and world.time < 30:
+        tutor.step(world.time)
+        world.step()
+        lowest = min(lowest, world.object_pose("blue").position[2])
+    assert lowest < world.scene.table.height - 0.06, "hidden below the table top"
+    for _ in range(100):
+        world.step()
+    blue = world.object_pose("blue").position
+    assert np.hypot(blue[0] - 0.47, blue[1]) < 0.02 and abs(blue[2] - world.scene.table.height) < 0.003
+    assert tutor.timeline[0].gesture == {"gesture": "hide", "object": "blue"}
+
+
+def test_demonstrations_vary_with_the_seed_and_repeat_with_it():
+    def carry(seed: int) -> np.ndarray:
+        world = World(builtin_humanoid(), stacking_scene(0), tutor=builtin_tutor())
+        tutor = ScriptedTutor(world, [g.PickAndPlace("red", onto="green")], seed)
+        path = []
+        while not tutor.done and world.time < 20:
+            tutor.step(world.time)
+            world.step()
+            path.append(world.object_pose("red").position.copy())
+        return np.array(path)
+
+    a, b, c = carry(3), carry(3), carry(4)
+    np.testing.assert_array_equal(a, b)
+    n = min(len(a), len(c))
+    assert len(a) != len(c) or np.abs(a[:n] - c[:n]).max() > 0.01

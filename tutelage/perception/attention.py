@@ -1,0 +1,111 @@
+"""Attention-based gazing: the gaze point of eq. (2) (paper Sect. 3.6).
+
+    p_g = sum_i p_i s_i w_i / sum_i s_i w_i,  over the objects i with conf_i > c_s,
+
+with s_i the saliency and w_i a weight that grows for objects near the border of the
+camera's field of view, so that the robot keeps every salient object in view. The
+tutor's head joins the sum with its own weight, raised strongly while the robot waits
+for the tutor's answer, so the robot then looks at the tutor. When nothing is salient
+the robot looks in a default direction (the middle of the table); when it waits for
+the tutor before it has ever seen the tutor, it looks where a tutor would stand.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from tutelage.memory.pom import PersistentObjectMemory
+from tutelage.perception.saliency import Saliency
+
+
+@dataclass(frozen=True)
+class GazeSettings:
+    """Constants of the gaze point.
+
+    Attributes:
+        confidence: c_s, the confidence an object needs to attract the gaze.
+        border_gain: how much the weight rises at the border of the field of view.
+        border_start: fraction of the half field of view where the rise starts.
+        head_saliency: the tutor head's saliency in the sum.
+        head_weight: its weight normally, and `waiting_head_weight` while waiting.
+        default: where to look when nothing is salient (world, (3,)).
+        tutor_default: where to look for a tutor not seen yet (world, (3,)).
+    """
+
+    confidence: float = 0.5
+    border_gain: float = 3.0
+    border_start: float = 0.5
+    head_saliency: float = 0.15
+    head_weight: float = 0.0
+    waiting_head_weight: float = 60.0
+    default: tuple[float, float, float] = (0.5, 0.0, 0.72)
+    tutor_default: tuple[float, float, float] = (0.95, 0.0, 1.55)
+
+
+class Attention:
+    """Computes the gaze point from saliency, confidence and the camera's view.
+
+    Args:
+        pom: the memory (object poses, confidences, the camera frame, the tutor).
+        saliency: the saliency mechanism.
+        camera_frame: the camera's optical frame in the POM tree (z forward).
+        fovy_deg: the camera's vertical field of view [deg] (the horizontal one follows
+            from `aspect`).
+    """
+
+    def __init__(
+        self,
+        pom: PersistentObjectMemory,
+        saliency: Saliency,
+        camera_frame: str,
+        fovy_deg: float,
+        aspect: float = 4.0 / 3.0,
+        settings: GazeSettings = GazeSettings(),
+    ) -> None:
+        self.pom = pom
+        self.saliency = saliency
+        self.camera_frame = camera_frame
+        self.half_fov = np.array([math.atan(aspect * math.tan(math.radians(fovy_deg) / 2.0)), math.radians(fovy_deg) / 2.0])
+        self.settings = settings
+        self.waiting_for_tutor = False
+        self.gaze_point = np.array(settings.default, dtype=float)
+        self.target = "default"
+
+    def border_weight(self, point: np.ndarray) -> float:
+        """w_i of a world point (3,): 1 in the middle of the view, up to 1 + border_gain at and beyond its border."""
+        camera = self.pom.pose(self.camera_frame)
+        local = camera[:3, :3].T @ (point - camera[:3, 3])
+        if local[2] <= 1e-6:
+            return 1.0 + self.settings.border_gain
+        angles = np.abs(np.arctan2(local[:2], local[2])) / self.half_fov
+        rise = (np.max(angles) - self.settings.border_start) / (1.0 - self.settings.border_start)
+        return 1.0 + self.settings.border_gain * min(1.0, max(0.0, rise))
+
+    def update(self) -> np.ndarray:
+        """The gaze point now, world (3,); also kept in `gaze_point`, and what dominates it in `target`."""
+        settings = self.settings
+        if self.waiting_for_tutor and self.pom.tutor is None:
+            self.gaze_point, self.target = np.array(settings.tutor_default, dtype=float), "tutor (expected)"
+            return self.gaze_point
+        points, weights, names = [], [], []
+        for name, value in self.saliency.values.items():
+            if self.pom.confidence(name) > settings.confidence and value > 0.0:
+                point = self.pom.pose(name)[:3, 3] + [0.0, 0.0, 0.5 * self.pom.description(name).height]
+                points.append(point)
+                weights.append(value * self.border_weight(point))
+                names.append(name)
+        head_weight = settings.waiting_head_weight if self.waiting_for_tutor else settings.head_weight
+        if self.pom.tutor is not None and head_weight > 0.0:
+            points.append(self.pom.tutor.parts["head"])
+            weights.append(settings.head_saliency * head_weight)
+            names.append("tutor.head")
+        if not weights or sum(weights) <= 0.0:
+            self.gaze_point, self.target = np.array(settings.default, dtype=float), "default"
+            return self.gaze_point
+        weights = np.array(weights)
+        self.gaze_point = (np.array(points) * weights[:, None]).sum(axis=0) / weights.sum()
+        self.target = names[int(np.argmax(weights))]
+        return self.gaze_point
