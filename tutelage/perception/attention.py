@@ -40,7 +40,7 @@ class GazeSettings:
     border_start: float = 0.5
     head_saliency: float = 0.15
     head_weight: float = 0.0
-    waiting_head_weight: float = 60.0
+    waiting_head_weight: float = 400.0
     default: tuple[float, float, float] = (0.5, 0.0, 0.72)
     tutor_default: tuple[float, float, float] = (0.95, 0.0, 1.55)
 

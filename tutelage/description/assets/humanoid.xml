@@ -121,6 +121,7 @@
   </worldbody>
 
   <contact>
+    <exclude body1="torso" body2="head"/>
     <exclude body1="l_shoulder_pitch_link" body2="l_upper_arm"/>
     <exclude body1="r_shoulder_pitch_link" body2="r_upper_arm"/>
     <exclude body1="l_upper_arm" body2="l_forearm"/>

@@ -1,0 +1,28 @@
+"""The short-term memory keeps the POM's state over a horizon, queried by time window."""
+
+import numpy as np
+import pytest
+
+from tutelage.description.robot import builtin_humanoid
+from tutelage.memory.pom import PersistentObjectMemory
+from tutelage.memory.short_term import ShortTermMemory
+from tutelage.scenarios.scene import stacking_scene
+
+
+def test_window_returns_the_recorded_trajectory_and_forgets_beyond_the_horizon():
+    pom = PersistentObjectMemory(builtin_humanoid(), stacking_scene(0).objects)
+    memory = ShortTermMemory(horizon=2.0, rate=50.0)
+    for k in range(400):  # 4 s at 100 Hz; red moves along x at 0.1 m/s
+        t = 0.01 * k
+        pose = np.eye(4)
+        pose[:3, 3] = [0.4 + 0.1 * t, 0.2, 0.72]
+        pom.set_joint_positions(pom.tree.q, t)
+        pom.observe("red", pose, t)
+        memory.record(pom)
+    window = memory.window(3.0, 3.5)
+    assert window.times[0] == pytest.approx(3.0) and len(window.times) == 26
+    expected = 0.4 + 0.1 * window.times - 0.1 * 0.04  # the filters lag the truth by about 40 ms
+    np.testing.assert_allclose(window.positions["red"][:, 0], expected, atol=2e-3)
+    assert window.rotations["red"].shape == (26, 3, 3) and window.q.shape == (26, 16)
+    with pytest.raises(ValueError, match="no snapshot between 0.50 s and 1.00 s"):
+        memory.window(0.5, 1.0)
