@@ -30,19 +30,15 @@ import mujoco  # noqa: E402
 import numpy as np  # noqa: E402
 
 from tutelage.architecture.session import Session  # noqa: E402
+from tutelage.architecture.stacking_run import prepare_scripted_stacking  # noqa: E402
 from tutelage.control.ik import Goal  # noqa: E402
-from tutelage.description.robot import builtin_humanoid  # noqa: E402
 from tutelage.memory.kinematic_tree import inverse  # noqa: E402
-from tutelage.scenarios.scene import stacking_scene  # noqa: E402
 from tutelage.sequencing.scripted import MoveFeature  # noqa: E402
-from tutelage.sequencing.sequences import stack_bimanual  # noqa: E402
 
 
 def bimanual_state() -> tuple[Session, list[Goal]]:
     """Run the scripted bimanual stacking until red is lowered onto green; return the session and goals."""
-    scene = stacking_scene(0)
-    session = Session(builtin_humanoid(), scene, echo=None)
-    sequence = stack_bimanual(session.pom, "red", "green", scene.table.height)
+    session, sequence = prepare_scripted_stacking("both", seed=0, echo=None)
     sequence.start(session.ctx)
     while not (isinstance(sequence.steps[sequence.index], MoveFeature) and sequence.steps[sequence.index].index == 1):
         sequence.tick(session.ctx)

@@ -16,10 +16,25 @@ from tutelage.architecture.session import Session
 from tutelage.description.robot import builtin_humanoid
 from tutelage.scenarios.scene import stacking_scene
 from tutelage.scenarios.success import check_stacking
-from tutelage.sequencing.primitive import Status
+from tutelage.sequencing.primitive import Primitive, Status
 from tutelage.sequencing.sequences import stack_bimanual, stack_one_handed
 
 TOP, BOTTOM = "red", "green"
+
+
+def prepare_scripted_stacking(
+    hands: str, seed: int, echo: Callable[[str], None] | None = print
+) -> tuple[Session, Primitive]:
+    """The session of a scripted stacking run, once the robot has seen both objects, and its sequence."""
+    if hands not in ("one", "both"):
+        raise ValueError(f"hands must be 'one' or 'both', got {hands!r}")
+    scene = stacking_scene(seed)
+    session = Session(builtin_humanoid(), scene, echo=echo)
+    if not session.run_until(lambda: {TOP, BOTTOM} <= set(session.pom.objects), max_time=2.0):
+        raise RuntimeError(f"the robot did not see {TOP!r} and {BOTTOM!r} within 2 s")
+    if hands == "one":
+        return session, stack_one_handed(TOP, BOTTOM, side="left")
+    return session, stack_bimanual(session.pom, TOP, BOTTOM, scene.table.height)
 
 
 def run_scripted_stacking(
@@ -34,18 +49,10 @@ def run_scripted_stacking(
 
     Returns the machine-readable result: success, the measured errors, seed, sim and wall time.
     """
-    if hands not in ("one", "both"):
-        raise ValueError(f"hands must be 'one' or 'both', got {hands!r}")
     started = wallclock.perf_counter()
-    scene = stacking_scene(seed)
-    session = Session(builtin_humanoid(), scene, echo=echo)
+    session, sequence = prepare_scripted_stacking(hands, seed, echo)
     session.observers.extend(observers)
-    if not session.run_until(lambda: {TOP, BOTTOM} <= set(session.pom.objects), max_time=2.0):
-        raise RuntimeError(f"the robot did not see {TOP!r} and {BOTTOM!r} within 2 s")
-    if hands == "one":
-        sequence = stack_one_handed(TOP, BOTTOM, side="left")
-    else:
-        sequence = stack_bimanual(session.pom, TOP, BOTTOM, scene.table.height)
+    scene = session.world.scene
     status = session.run(sequence, max_time=60.0)
     session.settle(1.0)
     outcome = check_stacking(session.world, TOP, BOTTOM)
