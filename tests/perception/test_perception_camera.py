@@ -263,6 +263,17 @@ def test_the_tutors_hands_are_found_on_their_own_sides():
     assert parts["left_hand"][1] < parts["right_hand"][1]  # facing the robot, the tutor's left is the world's -y
 
 
+@pytest.mark.parametrize(("pan", "side"), [(0.6, "right_hand"), (-0.6, "left_hand")])
+def test_a_lone_hand_takes_its_side_from_where_the_head_was_last_seen(pan, side):
+    rig = Rig(stacking_scene(0))
+    rig.set_head(0.0, 0.0)
+    assert "head" in rig.camera.capture().tutor_parts()
+    rig.set_head(pan, 0.35)  # looking aside and down: one hand in view, the head not
+    parts = rig.camera.capture().tutor_parts()
+    assert list(parts) == [side]
+    assert np.linalg.norm(parts[side] - rig.world.tutor_site_pose(TUTOR_SITES[side]).position) < 0.04
+
+
 def test_a_raised_left_hand_is_the_left_hand_not_the_head():
     rig = Rig(stacking_scene(0))
     rig.set_tutor(l_shoulder_pitch=-2.5)

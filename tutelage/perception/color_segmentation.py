@@ -73,7 +73,7 @@ class ColorModel:
     """The pixels a surface of one colour may render as, derived from its rgba.
 
     Attributes:
-        label: what the pixels are labelled with (an object's name, "skin").
+        label: what the pixels are labelled with (e.g. an object's name).
         hue, saturation, value: the colour's own HSV (hue in degrees).
         clipped_span: signed width [deg] of the hue interval from `hue` that clipped
             pixels may take (0 for colours whose two weaker channels are equal).

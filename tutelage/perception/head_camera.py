@@ -100,7 +100,13 @@ class Detection:
 
 @dataclass(frozen=True)
 class Rejection:
-    """A blob of an object's colour that was not taken for it, and why."""
+    """A blob of an object's colour that was not taken for it, and why.
+
+    Attributes:
+        label: the object whose colour the blob has (the first of them if several share it).
+        bbox: (u, v, width, height) [pixels]; area: its pixel count.
+        reason: why it was not taken (cut off, occluded, a bad fit, ...).
+    """
 
     label: str
     bbox: tuple[int, int, int, int]
@@ -318,13 +324,15 @@ class HeadCamera:
         predicted = silhouette(shape, guess, camera_pose, intrinsics)
         if not 0.5 * limits.min_visible * predicted.sum() <= blob.area <= 2.0 * limits.max_oversize * predicted.sum():
             return self._area_mismatch(name, blob, float(predicted.sum()))
-        fit = fit_pose(shape, points, optical_axis, guess[:3, 3], yaw)
+        fit = fit_pose(shape, points, camera_pose[:3, 3], optical_axis, guess[:3, 3], yaw)
         predicted = silhouette(shape, fit.pose, camera_pose, intrinsics)
         tilt = self._tilt(shape, blob, predicted, fit.pose, camera_pose)
         if tilt != 0.0:
             yaw = yaw_of(fit.pose[:3, :3], optical_axis)
             start = self._initial_position(shape, points, object_rotation(optical_axis, tilt, yaw), camera_pose)
-            fit = fit_pose(shape, points, optical_axis, start, yaw, tilt, fit_tilt=True, search_yaw=False)
+            fit = fit_pose(
+                shape, points, camera_pose[:3, 3], optical_axis, start, yaw, tilt, fit_tilt=True, search_yaw=False
+            )
             predicted = silhouette(shape, fit.pose, camera_pose, intrinsics)
         if fit.rms > limits.max_rms or fit.inliers < limits.min_inliers:
             fit_quality = f"RMS {1000 * fit.rms:.1f} mm, {100 * fit.inliers:.0f} % inliers"
@@ -346,15 +354,19 @@ class HeadCamera:
     ) -> np.ndarray:
         """A first guess (3,) of the object's frame origin from its visible points (N, 3) in the world.
 
-        The points' centroid is taken as the object's centre, moved half the footprint
-        radius away from the camera horizontally (the visible surface faces the camera).
+        Along the object's axis (`rotation`'s z), the highest point is taken as its top
+        (seen from above, the top is in view). Across it, the points' centroid moved a
+        footprint radius away from the camera: the axis lies less than that behind the
+        visible surface, and a start behind it brings the fit onto the outside of a thin
+        wall, not onto its inside.
         """
+        up = rotation[:, 2]
         centroid = points.mean(axis=0)
         away = centroid - camera_pose[:3, 3]
-        away[2] = 0.0
+        away -= (away @ up) * up
         norm = np.linalg.norm(away)
-        push = 0.5 * shape.footprint_radius * away / norm if norm > 1e-9 else np.zeros(3)
-        return centroid + push - rotation @ shape.center
+        push = shape.footprint_radius * away / norm if norm > 1e-9 else np.zeros(3)
+        return centroid + push + (float(np.max(points @ up)) - shape.top - centroid @ up) * up
 
     def _tilt(
         self, shape: ObjectShape, blob: Blob, predicted: np.ndarray, upright: np.ndarray, camera_pose: np.ndarray

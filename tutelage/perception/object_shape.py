@@ -10,7 +10,7 @@ import math
 
 import numpy as np
 
-from tutelage.description.objects import ObjectDescription, Part
+from tutelage.description.objects import SHAPES, ObjectDescription, Part
 
 #: Points on each circle of a cylinder's or capsule's outline.
 _RIM_POINTS = 24
@@ -39,8 +39,8 @@ def _rim(radius: float, z: float) -> np.ndarray:
 def part_outline(part: Part) -> np.ndarray:
     """Points (M, 3) in the object frame whose convex hull is (close to) the part."""
     if part.shape == "box":
-        local = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)]) * np.asarray(part.size)
-    elif part.shape == "cylinder":
+        return part.corners()
+    if part.shape == "cylinder":
         r, h = part.size
         local = np.vstack([_rim(r, -h), _rim(r, h)])
     elif part.shape == "sphere":
@@ -80,7 +80,7 @@ class ObjectShape:
         self._positions = np.array([p.pos for p in parts], dtype=float)
         self._groups = {
             shape: np.array([i for i, p in enumerate(parts) if p.shape == shape])
-            for shape in ("box", "cylinder", "sphere", "capsule")
+            for shape in SHAPES
             if any(p.shape == shape for p in parts)
         }
         self._sizes = np.array([list(p.size) + [0.0] * (3 - len(p.size)) for p in parts])
@@ -89,6 +89,8 @@ class ObjectShape:
         outline = np.vstack(self.outlines)
         #: Typical distance [m] of the surface from the object's axis (RMS over the outlines).
         self.footprint_radius = float(np.sqrt(np.mean(outline[:, 0] ** 2 + outline[:, 1] ** 2)))
+        #: Height [m] of the object's highest point above its frame origin.
+        self.top = float(outline[:, 2].max())
         self.yaw_period = self._yaw_period(symmetry_tolerance)
         self._grid_origin, self._grid_cell, grid = self._distance_grid(grid_cell, grid_margin)
         self._grid_counts = np.array(grid.shape)

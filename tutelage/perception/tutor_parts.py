@@ -1,8 +1,10 @@
 """The tutor's head and hands from skin-coloured blobs (paper Sect. 3.2).
 
-Which blob is which: a blob at least as large (in square metres, from its depth) as the
-geometric mean of the head's disc and the hand's broad face is the head (the largest
-such one); smaller ones are hands (the two largest). The tutor faces the robot, so the
+Which blob is which, by the area it shows (in square metres, from its depth): a blob at
+least as large as the geometric mean of the head's disc and the hand's broad face is
+the head (the largest such one; size, not height, tells it from a raised hand); smaller
+ones down to 0.3 of the hand's narrow side are hands (the two largest). Blobs larger
+than three head discs are neither. The tutor faces the robot, so the
 tutor's *left* hand is the one further to the *right* in the robot's image: of two hands
 the one with the larger u, of one hand the side it is on relative to the head (seen now,
 or where it was last seen). Blobs cut by the image border are not used.
