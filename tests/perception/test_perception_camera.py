@@ -139,6 +139,20 @@ def test_four_differently_coloured_objects_within_2cm_and_the_box_yaw():
     assert abs((yaw - true_yaw + math.pi / 2) % math.pi - math.pi / 2) < math.radians(5.0)
 
 
+@pytest.mark.parametrize("description", [glass(), bottle(), candle_holder(), candle()], ids=lambda d: d.name)
+def test_hollow_and_many_part_objects_are_placed_within_2mm(description):
+    """A glass's or bottle's outer wall must not be fitted to its inner wall (4 mm off); the holder's yaw is fitted."""
+    scene = SceneDescription(
+        Table(), {description.name: description}, {description.name: Placement(0.42, 0.05, 1.0)}, 0
+    )
+    rig = Rig(scene)
+    frame = rig.camera.capture()
+    assert rig.error(frame, description.name) < 0.002
+    if description.name == "holder":
+        top = frame.objects()["holder"].pose @ np.append(description.feature_point("top"), 1.0)
+        assert np.linalg.norm(top[:3] - rig.world.feature_point("holder", "top")) < 0.004
+
+
 @pytest.mark.parametrize(("pan", "tilt"), [(0.35, 0.6), (-0.35, 0.95), (0.15, 1.1)])
 def test_ego_motion_compensation_with_the_head_turned(pan, tilt):
     rig = Rig(four_colours())

@@ -324,15 +324,13 @@ class HeadCamera:
         predicted = silhouette(shape, guess, camera_pose, intrinsics)
         if not 0.5 * limits.min_visible * predicted.sum() <= blob.area <= 2.0 * limits.max_oversize * predicted.sum():
             return self._area_mismatch(name, blob, float(predicted.sum()))
-        fit = fit_pose(shape, points, camera_pose[:3, 3], optical_axis, guess[:3, 3], yaw)
+        fit = fit_pose(shape, points, optical_axis, guess[:3, 3], yaw)
         predicted = silhouette(shape, fit.pose, camera_pose, intrinsics)
         tilt = self._tilt(shape, blob, predicted, fit.pose, camera_pose)
         if tilt != 0.0:
             yaw = yaw_of(fit.pose[:3, :3], optical_axis)
             start = self._initial_position(shape, points, object_rotation(optical_axis, tilt, yaw), camera_pose)
-            fit = fit_pose(
-                shape, points, camera_pose[:3, 3], optical_axis, start, yaw, tilt, fit_tilt=True, search_yaw=False
-            )
+            fit = fit_pose(shape, points, optical_axis, start, yaw, tilt, fit_tilt=True, search_yaw=False)
             predicted = silhouette(shape, fit.pose, camera_pose, intrinsics)
         if fit.rms > limits.max_rms or fit.inliers < limits.min_inliers:
             fit_quality = f"RMS {1000 * fit.rms:.1f} mm, {100 * fit.inliers:.0f} % inliers"

@@ -133,7 +133,6 @@ class PoseFit:
 def fit_pose(
     shape: ObjectShape,
     points: np.ndarray,
-    viewpoint: np.ndarray,
     optical_axis: np.ndarray,
     position: np.ndarray,
     yaw: float,
@@ -141,20 +140,16 @@ def fit_pose(
     fit_tilt: bool = False,
     search_yaw: bool = True,
     scale: float = 0.004,
-    visibility_step: float = 0.002,
     iterations: int = 25,
 ) -> PoseFit:
-    """Fit the object's surface to the points (N, 3) of it that a camera at `viewpoint` (3,) sees.
+    """Fit the object's surface to the visible points (N, 3) of it in the world.
 
     The pose is Rot(optical_axis, tilt) @ Rz(yaw) at a position: the position is always
     fitted, the yaw if the shape is not symmetric about its axis, the tilt if
     `fit_tilt` (starting from the given one, which the image moments measured).
-    Levenberg-Marquardt, Huber-weighted with `scale` [m], on two residuals per point:
-
-    - its signed distance to the surface;
-    - visibility: the point `visibility_step` [m] in front of it (towards the camera)
-      must be outside the object, min(0, signed distance there). Without it, the
-      outside of a thin wall (a glass, a bottle) fits the inside of the wall as well.
+    Levenberg-Marquardt on the points' signed distances to the surface, Huber-weighted
+    with `scale` [m]. The start matters for thin walls (a glass, a bottle): the outside
+    of a wall fits its inside as well, so start behind the visible surface.
 
     Args:
         position: initial guess of the object's frame origin (3,) in the world.
@@ -163,39 +158,36 @@ def fit_pose(
             over its symmetry period (two iterations each) and refine the best;
             otherwise refine from `yaw` alone.
     """
-    towards = viewpoint - points
-    towards /= np.linalg.norm(towards, axis=1, keepdims=True)
-    samples = np.vstack([points, points + visibility_step * towards])
     free = [0, 1, 2] + ([3] if shape.yaw_period != 0.0 else []) + ([4] if fit_tilt else [])
     x = np.array([*position, yaw, tilt])
     if 3 in free and search_yaw:
         count = max(1, round(shape.yaw_period / (math.pi / 4.0)))
         starts = [np.array([*position, yaw + shape.yaw_period * k / count, tilt]) for k in range(count)]
         x = min(
-            (_levenberg_marquardt(shape, samples, optical_axis, start, free, scale, 4) for start in starts),
+            (_levenberg_marquardt(shape, points, optical_axis, start, free, scale, 4) for start in starts),
             key=lambda t: t[1],
         )[0]
-    x, _ = _levenberg_marquardt(shape, samples, optical_axis, x, free, scale, iterations)
+    x, cost = _levenberg_marquardt(shape, points, optical_axis, x, free, scale, iterations)
     pose = np.eye(4)
     pose[:3, :3] = object_rotation(optical_axis, x[4], x[3])
     pose[:3, 3] = x[:3]
     d, _ = shape.distance(inverse_transform_points(pose, points))
-    return PoseFit(pose, float(x[4]), math.sqrt(float(np.mean(_huber(d, scale)))), float(np.mean(np.abs(d) <= scale)))
+    return PoseFit(pose, float(x[4]), math.sqrt(cost / points.shape[0]), float(np.mean(np.abs(d) <= scale)))
 
 
 def _levenberg_marquardt(
     shape: ObjectShape,
-    samples: np.ndarray,
+    points: np.ndarray,
     axis: np.ndarray,
     x: np.ndarray,
     free: list[int],
     scale: float,
     iterations: int,
 ) -> tuple[np.ndarray, float]:
-    """Minimise the Huber cost of the residuals (see `_linearise`) over the `free` entries of x = (t (3), yaw, tilt)."""
+    """Minimise the Huber cost of the signed distances over the `free` entries of x = (t (3), yaw, tilt)."""
     n = len(free)
     damping = 1e-3
-    cost, residual, jacobian = _linearise(shape, samples, axis, x, scale)
+    cost, residual, jacobian = _linearise(shape, points, axis, x, scale)
     for _ in range(iterations):
         j = jacobian[:, free]
         jw = j * _huber_weights(residual, scale)[:, None]
@@ -203,7 +195,7 @@ def _levenberg_marquardt(
         step = -np.linalg.solve(normal + damping * (np.diag(np.diag(normal)) + 1e-9 * np.eye(n)), jw.T @ residual)
         trial = x.copy()
         trial[free] += step
-        trial_cost, trial_residual, trial_jacobian = _linearise(shape, samples, axis, trial, scale)
+        trial_cost, trial_residual, trial_jacobian = _linearise(shape, points, axis, trial, scale)
         if trial_cost < cost:
             x, cost, residual, jacobian = trial, trial_cost, trial_residual, trial_jacobian
             damping = max(damping / 3.0, 1e-7)
@@ -227,26 +219,20 @@ def _huber_weights(residual: np.ndarray, scale: float) -> np.ndarray:
 
 
 def _linearise(
-    shape: ObjectShape, samples: np.ndarray, axis: np.ndarray, x: np.ndarray, scale: float
+    shape: ObjectShape, points: np.ndarray, axis: np.ndarray, x: np.ndarray, scale: float
 ) -> tuple[float, np.ndarray, np.ndarray]:
-    """Huber cost (m^2), residuals (2N,) and their Jacobian (2N, 5) w.r.t. (t, yaw, tilt).
+    """Huber cost (m^2), signed distances (N,) and their Jacobian (N, 5) w.r.t. (t, yaw, tilt).
 
-    `samples` (2N, 3) are the N surface points, then the N visibility probes in front
-    of them: the residual of a point is its signed distance d, that of a probe min(0, d).
     With q = R^T (p - t) and R = Rot(a, tilt) Rz(yaw): dq/dt = -R^T,
     dq/dyaw = (q_y, -q_x, 0) and dq/dtilt = -R^T (a x (p - t)).
     """
     rotation = object_rotation(axis, x[4], x[3])
-    offset = samples - x[:3]
+    offset = points - x[:3]
     local = offset @ rotation
     d, gradient = shape.distance(local)
     world_gradient = gradient @ rotation.T
-    jacobian = np.empty((samples.shape[0], 5))
+    jacobian = np.empty((points.shape[0], 5))
     jacobian[:, :3] = -world_gradient
     jacobian[:, 3] = gradient[:, 0] * local[:, 1] - gradient[:, 1] * local[:, 0]
     jacobian[:, 4] = -np.einsum("ni,ni->n", world_gradient, offset @ skew(axis).T)
-    half = samples.shape[0] // 2
-    outside = d[half:] > 0.0
-    d[half:][outside] = 0.0
-    jacobian[half:][outside] = 0.0
     return float(_huber(d, scale).sum()), d, jacobian
