@@ -16,15 +16,29 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("--seed", type=int, default=0, help="seed of the scene's random placements")
     run.add_argument("--result", metavar="FILE", help="write the JSON result here")
     run.add_argument("--quiet", action="store_true", help="print only the final summary")
+    run.add_argument("--record", metavar="FILE", help="record the run for `tutelage view --replay FILE`")
+    from tutelage.architecture.viewer import command as view_command
+
+    view_command.add_arguments(commands.add_parser("view", help="watch a run live or replayed in the browser"))
     return parser
 
 
 def main(argv: list[str] | None = None) -> int:
     args = _parser().parse_args(argv)
+    if args.command == "view":
+        from tutelage.architecture.viewer import command as view_command
+
+        return view_command.main(args)
     from tutelage.architecture.results import write_json_atomic
     from tutelage.architecture.stacking_run import run_scripted_stacking
 
-    result = run_scripted_stacking(args.hands, args.seed, echo=None if args.quiet else print)
+    recorder = None
+    if args.record:
+        from tutelage.architecture.viewer.recorder import RunRecorder
+
+        recorder = RunRecorder("stacking", {"hands": args.hands, "seed": args.seed})
+    observers = [recorder] if recorder is not None else []
+    result = run_scripted_stacking(args.hands, args.seed, echo=None if args.quiet else print, observers=observers)
     measured = result["measured"]
     verdict = "SUCCESS" if result["success"] else "FAILURE"
     print(
@@ -35,6 +49,9 @@ def main(argv: list[str] | None = None) -> int:
     )
     if args.result:
         print(f"result written to {write_json_atomic(args.result, result)}")
+    if recorder is not None:
+        recorder.finish(result)
+        print(f"run recorded to {recorder.record.save(args.record)}")
     return 0 if result["success"] else 1
 
 

@@ -1,0 +1,96 @@
+"""The viewer in-process (no browser): what the scene and the panels show at chosen times, the port it serves."""
+
+import socket
+
+import numpy as np
+import pytest
+
+from tutelage.architecture.viewer.app import Viewer
+from tutelage.architecture.viewer.learning import load_skill_source
+
+
+@pytest.fixture
+def viewer_of():
+    viewers = []
+
+    def make(record, **kwargs):
+        viewer = Viewer(record, port=0, **kwargs)
+        viewer._stop.set()  # drive render() by hand
+        viewer._thread.join()
+        viewers.append(viewer)
+        return viewer
+
+    yield make
+    for viewer in viewers:
+        viewer.stop()
+
+
+def _show(viewer, time: float):
+    viewer.player.pause()
+    viewer.player.seek(time)
+    viewer.render(0.0)
+    return viewer.record.sample(viewer.record.index_at(time))
+
+
+def _folders(viewer) -> list[str]:
+    return [viewer.panels.panels[i].title for i in sorted(viewer.panels.folders)]
+
+
+def test_scene_follows_the_pom_and_the_body_schema(viewer_of, stacking_record):
+    viewer = viewer_of(stacking_record)
+    handles = viewer.painter.handles
+    carry = next(i for i, s in enumerate(stacking_record.states) if s["held"] == {"left": "red", "right": "green"})
+    sample = _show(viewer, stacking_record.times[carry] + 0.5)
+    np.testing.assert_allclose(handles["/objects/red"].position, sample.position("red"), atol=1e-6)
+    np.testing.assert_allclose(handles["/robot/l_hand"].position, sample.position("l_hand"), atol=1e-6)
+    np.testing.assert_allclose(handles["/camera"].wxyz, sample.poses["head_camera_optical"][3:], atol=1e-6)
+    np.testing.assert_allclose(handles["/features/green/top"].position, sample.position("green.top"), atol=1e-6)
+    assert handles["/schema/left"].visible and handles["/schema/left/label"].text == "left hand holds red"
+    np.testing.assert_allclose(handles["/schema/left"].points[0], [sample.position("l_grasp"),
+                                                                   sample.position("red.center")], atol=1e-5)
+    assert handles["/objects/red/label"].text == "red · L1 · in left hand", "bound by the session's saliency"
+    assert handles["/gaze/point"].visible, "the gaze task's target"
+    _show(viewer, stacking_record.duration)
+    assert not handles["/schema/left"].visible and handles["/objects/red/label"].text == "red · L1"
+    assert _folders(viewer) == ["Saliency", "Memory (POM)", "Active tasks", "Progress log", "Segmentation f(t)"]
+
+
+def test_panels_of_the_mind_appear_with_their_data(viewer_of, mind_record):
+    viewer = viewer_of(mind_record, skill=load_skill_source("synthetic:stacking"))
+    sample = _show(viewer, 8.0)
+    assert _folders(viewer) == ["Saliency", "Head camera", "Memory (POM)", "State chart", "Active tasks",
+                                "Progress log", "Task-space pool (eq. 8)", "Segmentation f(t)"]
+    panels = {p.title: p for p in viewer.panels.panels}
+    saliency = panels["Saliency"]._content
+    assert saliency.index(">red<") < saliency.index(">green<") < saliency.index(">blue<")
+    assert "L1 = red, L2 = green" in saliency and "on red" in saliency
+    assert "attend" in panels["State chart"]._content
+    image = panels["Head camera"]._image.image
+    assert image.shape == (240, 320, 3) and (image[100, 140:180] == (255, 255, 0)).all(), "the box is drawn"
+    handles = viewer.painter.handles
+    assert handles["/objects/red/label"].text == "red · L1" and handles["/objects/blue/label"].text == "blue"
+    np.testing.assert_allclose(handles["/gaze/point"].position, sample.position("gaze.point"), atol=1e-6)
+    assert viewer.painter._texts["/gaze/point/label"] == "gaze: red"
+    np.testing.assert_allclose(handles["/tutor/tutor.head"].position, sample.position("tutor.head"), atol=1e-6)
+    assert handles["/tutor/bones"].visible and handles["/tutor/bones"].points.shape == (5, 2, 3)
+    # the skill L2.top@L1.bottom is drawn in L1's bottom frame, L1 = red
+    np.testing.assert_allclose(viewer.skill_painter.node.position, sample.position("red.bottom"), atol=1e-6)
+    assert "L1 = red" in viewer.skill_painter.label.text
+    _show(viewer, 0.0)
+    assert "Postures" not in _folders(viewer), "no posture event in these seconds"
+
+
+def test_a_taken_port_is_reported():
+    with socket.socket() as taken:
+        taken.bind(("127.0.0.1", 0))
+        taken.listen()
+        port = taken.getsockname()[1]
+        from tutelage.architecture.run_record import RunRecord
+
+        viewer = Viewer(RunRecord("empty", {}, 20.0), port=port)
+        try:
+            assert viewer.port != port
+            assert f"port {port} is taken: viser serves on port {viewer.port} instead" in viewer.address_message()
+            assert viewer.url == f"http://127.0.0.1:{viewer.port}"
+        finally:
+            viewer.stop()

@@ -1,0 +1,235 @@
+"""The viewer in a real browser: headless Chromium driven over the DevTools protocol.
+
+The live attention run (tracker: the tutor taps, shakes, points; the robot attends),
+with the stand-in camera frames and state chart of conftest.py and a skill learned
+from synthesised demonstrations, is served on a free loopback port and opened in two
+browser windows (tabs of one window would be throttled in the background). The test waits for the scene, closes one tab,
+checks that the run and the other tab go on, reads the panels' text and the scene
+tree from the page, presses the playback buttons, and checks the screenshot's 3-D
+canvas: not blank, with the red and green objects in it. The screenshots are kept in
+the test's temporary directory (their paths are printed).
+"""
+
+import base64
+import json
+import re
+import shutil
+import socket
+import subprocess
+import time
+import urllib.request
+
+import cv2
+import numpy as np
+import pytest
+from websockets.sync.client import connect
+
+from tutelage.architecture.viewer.app import Viewer
+from tutelage.architecture.viewer.learning import load_skill_source
+from tutelage.architecture.viewer.recorder import RunRecorder
+from tutelage.architecture.viewer.scenarios import SCENARIOS, LiveRun, Scenario
+
+CHROMIUM = shutil.which("chromium")
+pytestmark = [
+    pytest.mark.slow,
+    pytest.mark.skipif(CHROMIUM is None, reason="Debian's chromium is not installed (.ci/run installs it)"),
+]
+WIDTH, HEIGHT = 1400, 1000
+PANELS = ["Playback", "Saliency", "Head camera", "Memory (POM)", "State chart", "Active tasks", "Progress log",
+          "Task-space pool (eq. 8)", "Segmentation f(t)"]
+
+
+def _free_port() -> int:
+    with socket.socket() as probe:
+        probe.bind(("127.0.0.1", 0))
+        return probe.getsockname()[1]
+
+
+class Tab:
+    """One page target, driven over its DevTools WebSocket."""
+
+    def __init__(self, target: dict) -> None:
+        self.id = target["id"]
+        self.socket = connect(target["webSocketDebuggerUrl"], max_size=64 * 1024 * 1024, open_timeout=10)
+        self._next = 0
+
+    def call(self, method: str, **params) -> dict:
+        self._next += 1
+        self.socket.send(json.dumps({"id": self._next, "method": method, "params": params}))
+        while True:
+            message = json.loads(self.socket.recv(timeout=60))
+            if message.get("id") == self._next:
+                if "error" in message:
+                    raise RuntimeError(f"{method}: {message['error']}")
+                return message["result"]
+
+    def evaluate(self, expression: str):
+        result = self.call("Runtime.evaluate", expression=expression, returnByValue=True)
+        if "exceptionDetails" in result:
+            raise RuntimeError(f"{expression}: {result['exceptionDetails']}")
+        return result["result"].get("value")
+
+    def text(self) -> str:
+        return self.evaluate("document.body ? document.body.innerText : ''")
+
+    def wait_for(self, predicate, what: str, timeout: float = 45.0):
+        deadline = time.monotonic() + timeout
+        while time.monotonic() < deadline:
+            value = predicate()
+            if value:
+                return value
+            time.sleep(0.25)
+        raise AssertionError(f"timed out after {timeout:.0f} s waiting for {what}; page text:\n{self.text()}")
+
+    def click(self, label: str) -> None:
+        clicked = self.evaluate(
+            "(() => { const b = [...document.querySelectorAll('button')].find(b => b.innerText.trim() === "
+            f"{json.dumps(label)}); if (b) b.click(); return !!b; }})()")
+        assert clicked, f"no button {label!r} on the page"
+
+    def screenshot(self, path) -> np.ndarray:
+        png = base64.b64decode(self.call("Page.captureScreenshot", format="png")["data"])
+        path.write_bytes(png)
+        print(f"screenshot: {path}")
+        return cv2.imdecode(np.frombuffer(png, np.uint8), cv2.IMREAD_COLOR)[:, :, ::-1]
+
+    def close(self) -> None:
+        self.socket.close()
+
+
+class Chromium:
+    """Headless Chromium with a fresh profile and DevTools on a loopback port."""
+
+    def __init__(self, profile) -> None:
+        self.port = _free_port()
+        self.process = subprocess.Popen(
+            [CHROMIUM, "--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking",
+             "--disable-component-update", "--disable-sync", "--no-first-run",
+             "--enable-unsafe-swiftshader",  # WebGL on the CPU (newer Chromium no longer falls back silently)
+             f"--user-data-dir={profile}", f"--remote-debugging-port={self.port}",
+             "--remote-debugging-address=127.0.0.1", f"--window-size={WIDTH},{HEIGHT}", "about:blank"],
+            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        deadline = time.monotonic() + 30
+        while True:
+            try:
+                version = self._get("/json/version")
+                break
+            except OSError:
+                if time.monotonic() > deadline or self.process.poll() is not None:
+                    raise RuntimeError("chromium did not open its DevTools port") from None
+                time.sleep(0.1)
+        self.browser = Tab({"id": "browser", "webSocketDebuggerUrl": version["webSocketDebuggerUrl"]})
+
+    def _get(self, path: str):
+        with urllib.request.urlopen(f"http://127.0.0.1:{self.port}{path}", timeout=10) as response:
+            return json.loads(response.read().decode())
+
+    def open(self, url: str, width: int = WIDTH, height: int = HEIGHT) -> Tab:
+        """`url` in a new window (a background tab of a window would be throttled)."""
+        target = self.browser.call("Target.createTarget", url=url, newWindow=True)["targetId"]
+        tab = Tab(next(t for t in self._get("/json/list") if t["id"] == target))
+        tab.call("Emulation.setDeviceMetricsOverride", width=width, height=height, deviceScaleFactor=1, mobile=False)
+        return tab
+
+    def close_tab(self, tab: Tab) -> None:
+        tab.close()
+        self.browser.call("Target.closeTarget", targetId=tab.id)
+
+    def quit(self) -> None:
+        self.browser.close()
+        self.process.terminate()
+        try:
+            self.process.wait(timeout=10)
+        except subprocess.TimeoutExpired:
+            self.process.kill()
+            self.process.wait()
+
+
+@pytest.fixture
+def live_viewer(mind_stand_in):
+    """The live attention run (tracker) with the stand-in camera and states and a synthetic skill, on a free port."""
+    attention = SCENARIOS["attention"]
+    with_mind = Scenario(attention.name, attention.help,
+                         lambda o, obs, echo: attention.run(o, [mind_stand_in, *obs], echo), attention.options)
+    options = {"sensor": "tracker", "seed": 0}
+    recorder = RunRecorder("attention", options)
+    live = LiveRun(with_mind, options, recorder, speed=1.0, echo=None)
+    viewer = Viewer(recorder.record, live=True, port=0, skill=load_skill_source("synthetic:stacking"))
+    live.start()
+    yield viewer, live
+    live.stop()
+    viewer.stop()
+
+
+def _scene_state(tab: Tab) -> dict:
+    """Scene node name -> label text (or "") from the page's scene tree (viser's test hook)."""
+    return tab.evaluate(
+        "(() => { const t = window.__viserSceneTree; if (!t) return null; const s = t.getState(); const out = {};"
+        " for (const k of Object.keys(s)) { const p = s[k] && s[k].message && s[k].message.props;"
+        " out[k] = (p && typeof p.text === 'string') ? p.text : ''; } return out; })()") or {}
+
+
+def _canvas_checks(image: np.ndarray) -> dict:
+    """Of the 3-D view left of the panel, below the notification: spread, colours, red and green pixels."""
+    view = image[int(0.2 * HEIGHT): int(0.95 * HEIGHT), : int(0.6 * WIDTH)].astype(int)
+    r, g, b = view[..., 0], view[..., 1], view[..., 2]
+    return {
+        "std": float(view.std()),
+        "colours": len(np.unique(view.reshape(-1, 3), axis=0)),
+        "red": int(((r > 150) & (g < 80) & (b < 80)).sum()),
+        "green": int(((g > 120) & (r < 90) & (b < 110)).sum()),
+    }
+
+
+def test_live_view_in_two_tabs(tmp_path, live_viewer):
+    viewer, live = live_viewer
+    chromium = Chromium(tmp_path / "profile")
+    try:
+        started = time.monotonic()
+        first = chromium.open(viewer.url)
+        second = chromium.open(viewer.url, width=640, height=480)
+        for tab in (first, second):
+            tab.wait_for(lambda tab=tab: "Progress log" in tab.text(), "the panels")
+        print(f"panels after {time.monotonic() - started:.1f} s, at sim {viewer.record.duration:.1f} s")
+
+        chromium.close_tab(second)
+        samples, shown = len(viewer.record), first.text()
+        time.sleep(2.0)
+        assert live.error is None and not live.done, "the run is still going"
+        assert len(viewer.record) > samples + 20, "the run goes on after a tab closed"
+        assert first.text() != shown, "the other tab keeps updating"
+
+        first.wait_for(lambda: all(p in first.text() for p in PANELS), "every panel")
+        first.wait_for(lambda: "/objects/red" in _scene_state(first), "the objects in the scene")
+        time.sleep(3.0)  # let the software renderer draw
+        print(f"scene after {time.monotonic() - started:.1f} s, at sim {viewer.record.duration:.1f} s")
+        text = first.text()
+        for expected in ["L2.top@L1.bottom", "selected", "interaction", "attend", "detected: red",
+                         "tutor left hand ~ red", "start 0.8", "live"]:
+            assert expected in text, f"{expected!r} not on the page"
+        assert re.search(r"linked: L1 = (red|green|blue), L2 = (red|green|blue)", text), "no linked objects"
+        scene = _scene_state(first)
+        for node in ["/robot/l_hand", "/robot/torso", "/camera", "/objects/green", "/objects/blue", "/features/red/top",
+                     "/static/table", "/gaze/point", "/skill/envelope", "/schema/left", "/tutor/tutor.head",
+                     "/tutor/bones"]:
+            assert node in scene, f"scene node {node} missing"
+        labels = [scene[f"/objects/{name}/label"] for name in ("red", "green", "blue")]
+        assert sum("· L1" in label for label in labels) == 1 and sum("· L2" in label for label in labels) == 1, labels
+        assert scene["/features/red/top/label"] == "top" and scene["/tutor/tutor.head/label"] == "tutor"
+        assert scene["/gaze/point/label"].startswith("gaze: ")
+
+        checks = _canvas_checks(first.screenshot(tmp_path / "live.png"))
+        print("canvas:", checks)
+        assert checks["std"] > 15 and checks["colours"] > 300, f"the 3-D canvas looks blank: {checks}"
+        assert checks["red"] > 30 and checks["green"] > 30, f"red and green are not in the view: {checks}"
+
+        first.click("pause")
+        first.wait_for(lambda: "· paused" in first.text(), "the pause")
+        index = int(first.text().split("sample ")[1].split(" /")[0])
+        first.click("◀ step")
+        first.wait_for(lambda: f"sample {index - 1} /" in first.text(), "a step back")
+        first.screenshot(tmp_path / "paused.png")
+        first.click("live")
+        first.wait_for(lambda: "· live" in first.text(), "following the live run again")
+    finally:
+        chromium.quit()

@@ -1,0 +1,60 @@
+"""The command line: `run --record`, `view --replay` serving until Ctrl-C, clear errors for bad input."""
+
+import signal
+import socket
+import subprocess
+import sys
+import time
+import urllib.request
+
+from tutelage.architecture.cli import main
+from tutelage.architecture.run_record import load_run
+
+
+def test_run_records_a_run_file(tmp_path, capsys):
+    path = tmp_path / "one.run.npz"
+    code = main(["run", "stacking", "--hands", "one", "--seed", "2", "--quiet", "--record", str(path)])
+    assert code == 0
+    assert f"run recorded to {path}" in capsys.readouterr().out
+    record = load_run(path)
+    assert record.header["scenario"] == "stacking" and record.header["options"] == {"hands": "one", "seed": 2}
+    assert record.header["result"]["success"] is True and record.header["result"]["seed"] == 2
+    assert 15 <= len(record) / record.duration <= 21, "about 20 samples per simulated second"
+    assert not list(tmp_path.glob(".*.tmp"))
+
+
+def test_view_refuses_bad_input_by_name(tmp_path, capsys):
+    bad = tmp_path / "bad.run.npz"
+    bad.write_text("not a run")
+    assert main(["view", "--replay", str(bad)]) == 2
+    assert f"error: {bad}: not a run file" in capsys.readouterr().err
+    assert main(["view"]) == 2
+    assert "give a SCENARIO" in capsys.readouterr().err
+    assert main(["view", "stacking", "--replay", str(bad)]) == 2
+    assert "not both" in capsys.readouterr().err
+
+
+def test_view_replay_serves_on_the_next_port_and_stops_on_ctrl_c(tmp_path, stacking_record):
+    path = stacking_record.save(tmp_path / "both.run.npz")
+    with socket.socket() as taken:
+        taken.bind(("127.0.0.1", 0))
+        taken.listen()
+        port = taken.getsockname()[1]
+        process = subprocess.Popen(
+            [sys.executable, "-m", "tutelage.architecture.cli", "view", "--replay", str(path), "--port", str(port)],
+            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        try:
+            first = process.stdout.readline()
+            moved = process.stdout.readline()
+            assert first.startswith("viewer: http://127.0.0.1:"), (first, process.stderr.read() if process.poll() else "")
+            served = int(first.split("http://127.0.0.1:")[1].split()[0])
+            assert served != port and f"port {port} is taken: viser serves on port {served} instead" in moved
+            page = urllib.request.urlopen(f"http://127.0.0.1:{served}/", timeout=10).read().decode()
+            assert "<html" in page.lower()
+            time.sleep(0.5)
+            process.send_signal(signal.SIGINT)
+            assert process.wait(timeout=20) == 0
+        finally:
+            if process.poll() is None:
+                process.kill()
+                process.wait()

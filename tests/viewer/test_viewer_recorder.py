@@ -1,0 +1,84 @@
+"""The recorder samples the robot's mind: rate, POM frames, body schema, gaze, log, and what is present of the rest."""
+
+import numpy as np
+import pinocchio as pin
+
+from tutelage.architecture.viewer.recorder import gaze_target, link_shapes
+from tutelage.description.robot import builtin_humanoid
+from tutelage.memory.pom import PersistentObjectMemory
+
+
+def test_recorded_at_twenty_hertz_with_the_pom_frames(stacking_record):
+    record = stacking_record
+    steps = np.diff(record.times)
+    assert np.allclose(steps[:-1], 0.05, atol=0.011), "one sample per 50 ms of simulated time"
+    assert record.header["result"]["success"] is True
+    frames = set(record.header["frames"])
+    assert {"torso", "l_hand", "r_hand", "head_camera_optical", "l_grasp", "r_grasp", "table"} <= frames
+    assert {f"{o}.{p}" for o in ("red", "green") for p in ("top", "center", "bottom")} <= frames
+    assert set(record.header["objects"]) == {"red", "green"}
+    assert record.header["objects"]["red"]["feature_points"]["top"] == [0.0, 0.0, 0.08]
+    assert set(record.states[0]["attention"]["saliency"]) == {"red", "green"}, "the session's saliency"
+    assert not record.camera and not record.header["postures"] and not record.header["parents"], "no tutor, no camera"
+    assert "states" not in record.states[0], "no state chart yet"
+
+
+def test_body_schema_gaze_and_log_follow_the_run(stacking_record):
+    record = stacking_record
+    held = [s["held"] for s in record.states]
+    assert held[0] == {"left": None, "right": None} and held[-1] == {"left": None, "right": None}
+    assert {"left": "red", "right": "green"} in held
+    gazes = {s["gaze"] for s in record.states}
+    assert {"red", "green"} <= gazes
+    assert record.log_until(len(record) - 1) == record.header["log"]
+    assert any("done grasp both" in line for line in record.header["log"])
+    counts = [s["log"] for s in record.states]
+    assert counts == sorted(counts), "the log only grows"
+
+
+def test_the_mind_parts_are_recorded_when_present(mind_record):
+    first, last = mind_record.states[0], mind_record.states[-1]
+    assert last["linked"] == {"L1": "red", "L2": "green"}
+    assert last["attention"]["ranking"][0] == "red"
+    assert last["attention"]["saliency"]["red"] > first["attention"]["saliency"]["red"], "the tap made red salient"
+    assert last["gaze"] == "gaze.point" and last["attention"]["target"] == "red"
+    np.testing.assert_allclose(mind_record.sample(-1).position("gaze.point"), last["attention"]["gaze_point"], atol=1e-6)
+    assert set(mind_record.header["parents"]) == {f"tutor.{p}" for p in ("head", "left_hand", "right_hand",
+                                                                        "left_shoulder", "right_shoulder")}
+    assert last["states"] == ["interaction", "attend"]
+    times = [c.time for c in mind_record.camera]
+    assert np.allclose(np.diff(times), 0.2, atol=0.011), "camera frames at 5 Hz"
+    assert mind_record.camera[0].detections[0] == {"label": "red", "bbox": [140, 100, 40, 60], "centroid": [159.5, 129.5]}
+    assert mind_record.header["robot"]["camera"]["aspect"] == 320 / 240
+
+
+def test_gaze_target_reads_the_gaze_task_name():
+    assert gaze_target(["red.bottom@green.top", "gaze(head_camera_optical->green)"]) == "green"
+    assert gaze_target(["gaze(head_camera_optical->tutor.head)"]) == "tutor.head"
+    assert gaze_target(["rest posture"]) is None
+
+
+def test_link_shapes_posed_from_the_pom_match_pinocchio_geometry():
+    """Every visual geom of the model file, placed by its frame's POM pose, sits where Pinocchio puts it."""
+    description = builtin_humanoid()
+    pom = PersistentObjectMemory(description, known_objects={})
+    rng = np.random.default_rng(1)
+    q = rng.uniform(pom.robot.lower, pom.robot.upper)
+    pom.set_joint_positions(q, 0.0)
+    model = pin.buildModelFromMJCF(str(description.mjcf_path))
+    data = model.createData()
+    geometry = pin.buildGeomFromMJCF(model, str(description.mjcf_path), pin.GeometryType.VISUAL)
+    geometry_data = pin.GeometryData(geometry)
+    pin.forwardKinematics(model, data, q)
+    pin.updateGeometryPlacements(model, data, geometry, geometry_data)
+    links = link_shapes(description)
+    assert len(links) == geometry.ngeoms == 18
+    for link, placement in zip(links, geometry_data.oMg, strict=True):
+        part = link["parts"][0]
+        local = np.eye(4)
+        local[:3, 3] = part["pos"]
+        local[:3, :3] = pin.Quaternion(part["quat"][0], *part["quat"][1:]).toRotationMatrix()
+        np.testing.assert_allclose(pom.pose(link["frame"]) @ local, placement.homogeneous, atol=1e-9)
+    shapes = {link["name"]: link["parts"][0]["shape"] for link in links}
+    assert shapes["head"] == "sphere" and shapes["l_upper_arm"] == "capsule" and shapes["pedestal"] == "cylinder"
+    assert shapes["l_palm"] == "box"
