@@ -23,6 +23,8 @@ from tutelage.description.robot import RobotDescription
 from tutelage.description.tutor import TutorDescription
 
 WORLD = "world"
+_IDENTITY = np.eye(4)
+_IDENTITY.flags.writeable = False
 
 
 def skew(v: np.ndarray) -> np.ndarray:
@@ -37,10 +39,11 @@ def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 
 def inverse(pose: np.ndarray) -> np.ndarray:
     """Inverse of a rigid transform, shape (4, 4)."""
-    out = np.eye(4)
+    out = np.empty((4, 4))
     rt = pose[:3, :3].T
     out[:3, :3] = rt
     out[:3, 3] = -rt @ pose[:3, 3]
+    out[3] = (0.0, 0.0, 0.0, 1.0)
     return out
 
 
@@ -115,8 +118,9 @@ class KinematicTree:
         self.robot = robot
         self.nodes: dict[str, Node] = {}
         self.q = robot.description.rest_vector(robot.joint_names)
+        self._children: dict[str, list[str]] = {}
         self._spare_frames: list[int] = []
-        self._pose_cache: dict[str, np.ndarray] = {}
+        self._pose_cache: dict[str, np.ndarray] = {WORLD: _IDENTITY}
         self.update(self.q)
 
     # -- structure -----------------------------------------------------------------------
@@ -138,6 +142,7 @@ class KinematicTree:
             self.robot.data = model.createData()
             self.update(self.q)
         self.nodes[name] = Node(parent, np.array(local, dtype=float), frame_id)
+        self._children.setdefault(parent, []).append(name)
         self._flatten(name)
 
     def remove(self, name: str) -> None:
@@ -146,8 +151,10 @@ class KinematicTree:
         for child in self.children(name):
             self.remove(child)
         del self.nodes[name]
+        self._children[node.parent].remove(name)
+        self._children.pop(name, None)
         self._spare_frames.append(node.frame_id)
-        self._pose_cache.clear()
+        self._pose_cache.pop(name, None)
 
     def reparent(self, name: str, parent: str) -> None:
         """Make `parent` the parent of node `name`, keeping the node's world pose."""
@@ -159,6 +166,8 @@ class KinematicTree:
                 raise ValueError(f"cannot put {name!r} under {parent!r}: {parent!r} hangs below {name!r}")
             ancestor = self.nodes[ancestor].parent
         world_pose = self.pose(name)
+        self._children[node.parent].remove(name)
+        self._children.setdefault(parent, []).append(name)
         node.parent = parent
         node.local = inverse(self.pose(parent)) @ world_pose
         self._flatten(name)
@@ -166,7 +175,7 @@ class KinematicTree:
     def set_world_pose(self, name: str, pose: np.ndarray) -> None:
         """Place node `name` so that its world pose is `pose`, shape (4, 4); its parent stays."""
         node = self._node(name)
-        node.local = inverse(self.pose(node.parent)) @ pose
+        node.local = np.array(pose, dtype=float) if node.parent == WORLD else inverse(self.pose(node.parent)) @ pose
         self._flatten(name)
 
     def parent(self, name: str) -> str:
@@ -174,7 +183,7 @@ class KinematicTree:
 
     def children(self, name: str) -> list[str]:
         """The nodes directly below `name`."""
-        return [n for n, node in self.nodes.items() if node.parent == name]
+        return list(self._children.get(name, ()))
 
     def root(self, name: str) -> str:
         """The robot frame or WORLD from which the chain of `name` hangs."""
@@ -190,7 +199,7 @@ class KinematicTree:
         model, data = self.robot.model, self.robot.data
         pin.computeJointJacobians(model, data, self.q)
         pin.updateFramePlacements(model, data)
-        self._pose_cache.clear()
+        self._pose_cache = {WORLD: _IDENTITY}
 
     def frame_id(self, name: str) -> int:
         """The Pinocchio frame of a robot frame or node (not of WORLD)."""
@@ -205,7 +214,7 @@ class KinematicTree:
         """World pose of frame `name`, shape (4, 4)."""
         cached = self._pose_cache.get(name)
         if cached is None:
-            cached = np.eye(4) if name == WORLD else self.robot.data.oMf[self.frame_id(name)].homogeneous
+            cached = self.robot.data.oMf[self.frame_id(name)].homogeneous
             self._pose_cache[name] = cached
         return cached
 
@@ -239,8 +248,8 @@ class KinematicTree:
         frame = model.frames[node.frame_id]
         frame.parentJoint, frame.parentFrame, frame.placement = joint, parent_frame, placement
         pin.updateFramePlacement(model, self.robot.data, node.frame_id)
-        self._pose_cache.clear()
-        for child in self.children(name):
+        self._pose_cache.pop(name, None)
+        for child in self._children.get(name, ()):
             self._flatten(child)
 
     def _node(self, name: str) -> Node:
