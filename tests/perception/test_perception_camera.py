@@ -277,12 +277,22 @@ def test_the_tutors_hands_are_found_on_their_own_sides():
     assert parts["left_hand"][1] < parts["right_hand"][1]  # facing the robot, the tutor's left is the world's -y
 
 
-@pytest.mark.parametrize(("pan", "side"), [(0.6, "right_hand"), (-0.6, "left_hand")])
-def test_a_lone_hand_takes_its_side_from_where_the_head_was_last_seen(pan, side):
+@pytest.mark.parametrize(
+    ("tutor", "pan", "tilt", "side"),
+    [
+        ({}, 0.6, 0.35, "right_hand"),
+        ({}, -0.6, 0.35, "left_hand"),
+        # The left arm reaches forward out of view; the robot looks down at the table, the
+        # head seen last far above the image (projecting it into the image would flip sides).
+        ({"l_shoulder_pitch": -0.9, "l_elbow": -0.3}, -0.2, 0.9, "right_hand"),
+    ],
+)
+def test_a_lone_hand_takes_its_side_from_where_the_head_was_last_seen(tutor, pan, tilt, side):
     rig = Rig(stacking_scene(0))
     rig.set_head(0.0, 0.0)
     assert "head" in rig.camera.capture().tutor_parts()
-    rig.set_head(pan, 0.35)  # looking aside and down: one hand in view, the head not
+    rig.set_tutor(**tutor)
+    rig.set_head(pan, tilt)  # one hand in view, the head not
     parts = rig.camera.capture().tutor_parts()
     assert list(parts) == [side]
     assert np.linalg.norm(parts[side] - rig.world.tutor_site_pose(TUTOR_SITES[side]).position) < 0.04

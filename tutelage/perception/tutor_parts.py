@@ -5,9 +5,11 @@ least as large as the geometric mean of the head's disc and the hand's broad fac
 the head (the largest such one; size, not height, tells it from a raised hand); smaller
 ones down to 0.3 of the hand's narrow side are hands (the two largest). Blobs larger
 than three head discs are neither. The tutor faces the robot, so the
-tutor's *left* hand is the one further to the *right* in the robot's image: of two hands
-the one with the larger u, of one hand the side it is on relative to the head (seen now,
-or where it was last seen). Blobs cut by the image border are not used.
+tutor's *left* hand is the one further to the *right* as the robot sees it: of two hands
+the one further along the camera's x axis (image right, taken horizontally in the
+world), of one hand the side it is on relative to the head (seen now, or where it was
+last seen, which may be far out of view) or, before the head was ever seen, relative to
+the optical axis. Blobs cut by the image border are not used.
 
 Positions (world frame): the head is the centre of a sphere of the head's radius fitted
 to the blob's surface points; a hand is the centroid of its surface points moved half
@@ -126,31 +128,25 @@ def locate_tutor_parts(
     heads = [b for b in whole if head_threshold <= areas[id(b)] <= largest]
     hands = sorted((b for b in whole if smallest <= areas[id(b)] < head_threshold), key=lambda b: -areas[id(b)])[:2]
     parts = []
-    reference_u = intrinsics.cu
+    reference = camera_pose[:3, 3] if last_head is None else last_head
     if heads:
         head = max(heads, key=lambda b: areas[id(b)])
-        parts.append(
-            TutorPart(
-                HEAD,
-                head,
-                _sphere_centre(_points(head, depth, intrinsics, camera_pose), camera_pose, appearance.head_radius),
-            )
-        )
-        reference_u = head.centroid[0]
-    elif last_head is not None:
-        seen = transform_points(np.linalg.inv(camera_pose), last_head[None, :])
-        if seen[0, 2] > 0.0:
-            reference_u = float(intrinsics.project(seen)[0, 0])
-    if len(hands) == 2:
-        sides = dict(zip((LEFT_HAND, RIGHT_HAND), sorted(hands, key=lambda b: -b.centroid[0]), strict=True))
-    else:
-        sides = {(LEFT_HAND if b.centroid[0] > reference_u else RIGHT_HAND): b for b in hands}
-    for label, blob in sides.items():
-        points = _points(blob, depth, intrinsics, camera_pose)
-        centroid = points.mean(axis=0)
+        reference = _sphere_centre(_points(head, depth, intrinsics, camera_pose), camera_pose, appearance.head_radius)
+        parts.append(TutorPart(HEAD, head, reference))
+    right = camera_pose[:3, 0] * [1.0, 1.0, 0.0]
+    right /= np.linalg.norm(right)
+    behind = 0.25 * (appearance.hand_size[0] + appearance.hand_size[1])
+    found = []
+    for blob in hands:
+        centroid = _points(blob, depth, intrinsics, camera_pose).mean(axis=0)
         ray = centroid - camera_pose[:3, 3]
-        behind = 0.25 * (appearance.hand_size[0] + appearance.hand_size[1])
-        parts.append(TutorPart(label, blob, centroid + behind * ray / np.linalg.norm(ray)))
+        found.append((blob, centroid + behind * ray / np.linalg.norm(ray)))
+    if len(found) == 2:
+        found.sort(key=lambda hand: -float(hand[1] @ right))
+        sides = [LEFT_HAND, RIGHT_HAND]
+    else:
+        sides = [LEFT_HAND if (position - reference) @ right > 0.0 else RIGHT_HAND for _, position in found]
+    parts += [TutorPart(side, blob, position) for side, (blob, position) in zip(sides, found, strict=True)]
     return parts
 
 
