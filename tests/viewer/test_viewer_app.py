@@ -63,14 +63,15 @@ def test_panels_of_the_mind_appear_with_their_data(viewer_of, mind_record):
     panels = {p.title: p for p in viewer.panels.panels}
     saliency = panels["Saliency"]._content
     assert saliency.index(">red<") < saliency.index(">green<") < saliency.index(">blue<")
-    assert "L1 = red, L2 = green" in saliency and "on red" in saliency
+    target = sample.state["attention"]["target"]
+    assert "L1 = red, L2 = green" in saliency and f"on {target}" in saliency
     assert "attend" in panels["State chart"]._content
     image = panels["Head camera"]._image.image
     assert image.shape == (240, 320, 3) and (image[100, 140:180] == (255, 255, 0)).all(), "the box is drawn"
     handles = viewer.painter.handles
     assert handles["/objects/red/label"].text == "red · L1" and handles["/objects/blue/label"].text == "blue"
     np.testing.assert_allclose(handles["/gaze/point"].position, sample.position("gaze.point"), atol=1e-6)
-    assert viewer.painter._texts["/gaze/point/label"] == "gaze: red"
+    assert viewer.painter._texts["/gaze/point/label"] == f"gaze: {target}"
     np.testing.assert_allclose(handles["/tutor/tutor.head"].position, sample.position("tutor.head"), atol=1e-6)
     assert handles["/tutor/bones"].visible and handles["/tutor/bones"].points.shape == (5, 2, 3)
     # the skill L2.top@L1.bottom is drawn in L1's bottom frame, L1 = red

@@ -3,11 +3,12 @@
 The live attention run (tracker: the tutor taps, shakes, points; the robot attends),
 with the stand-in camera frames and state chart of conftest.py and a skill learned
 from synthesised demonstrations, is served on a free loopback port and opened in two
-browser windows (tabs of one window would be throttled in the background). The test waits for the scene, closes one tab,
-checks that the run and the other tab go on, reads the panels' text and the scene
-tree from the page, presses the playback buttons, and checks the screenshot's 3-D
-canvas: not blank, with the red and green objects in it. The screenshots are kept in
-the test's temporary directory (their paths are printed).
+browser windows (tabs of one window would be throttled in the background). The test
+waits for the panels, closes one window and checks that the run and the other window
+go on, pauses and steps back with the page's buttons, shows the still scene at 1 s and
+reads the panels' text and the scene tree from the page and checks the screenshot's
+3-D canvas (not blank, the red and green objects in it), then returns to the live end. The screenshots stay in the test's temporary directory
+(their paths are printed).
 """
 
 import base64
@@ -34,7 +35,7 @@ pytestmark = [
     pytest.mark.slow,
     pytest.mark.skipif(CHROMIUM is None, reason="Debian's chromium is not installed (.ci/run installs it)"),
 ]
-WIDTH, HEIGHT = 1400, 1000
+WIDTH, HEIGHT = 1280, 860
 PANELS = ["Playback", "Saliency", "Head camera", "Memory (POM)", "State chart", "Active tasks", "Progress log",
           "Task-space pool (eq. 8)", "Segmentation f(t)"]
 
@@ -70,7 +71,8 @@ class Tab:
         return result["result"].get("value")
 
     def text(self) -> str:
-        return self.evaluate("document.body ? document.body.innerText : ''")
+        """The page's text (textContent of the app's root: no layout, cheap while the scene moves)."""
+        return self.evaluate("(() => { const root = document.getElementById('root'); return root ? root.textContent : ''; })()")
 
     def wait_for(self, predicate, what: str, timeout: float = 45.0):
         deadline = time.monotonic() + timeout
@@ -154,7 +156,8 @@ def live_viewer(mind_stand_in):
     options = {"sensor": "tracker", "seed": 0}
     recorder = RunRecorder("attention", options)
     live = LiveRun(with_mind, options, recorder, speed=1.0, echo=None)
-    viewer = Viewer(recorder.record, live=True, port=0, skill=load_skill_source("synthetic:stacking"))
+    # 10 scene updates a second: the software renderer of a loaded CI machine keeps up
+    viewer = Viewer(recorder.record, live=True, port=0, skill=load_skill_source("synthetic:stacking"), fps=10.0)
     live.start()
     yield viewer, live
     live.stop()
@@ -201,35 +204,41 @@ def test_live_view_in_two_tabs(tmp_path, live_viewer):
 
         first.wait_for(lambda: all(p in first.text() for p in PANELS), "every panel")
         first.wait_for(lambda: "/objects/red" in _scene_state(first), "the objects in the scene")
-        time.sleep(3.0)  # let the software renderer draw
-        print(f"scene after {time.monotonic() - started:.1f} s, at sim {viewer.record.duration:.1f} s")
-        text = first.text()
-        for expected in ["L2.top@L1.bottom", "selected", "interaction", "attend", "detected: red",
-                         "tutor left hand ~ red", "start 0.8", "live"]:
-            assert expected in text, f"{expected!r} not on the page"
-        assert re.search(r"linked: L1 = (red|green|blue), L2 = (red|green|blue)", text), "no linked objects"
-        scene = _scene_state(first)
-        for node in ["/robot/l_hand", "/robot/torso", "/camera", "/objects/green", "/objects/blue", "/features/red/top",
-                     "/static/table", "/gaze/point", "/skill/envelope", "/schema/left", "/tutor/tutor.head",
-                     "/tutor/bones"]:
-            assert node in scene, f"scene node {node} missing"
-        labels = [scene[f"/objects/{name}/label"] for name in ("red", "green", "blue")]
-        assert sum("· L1" in label for label in labels) == 1 and sum("· L2" in label for label in labels) == 1, labels
-        assert scene["/features/red/top/label"] == "top" and scene["/tutor/tutor.head/label"] == "tutor"
-        assert scene["/gaze/point/label"].startswith("gaze: ")
-
-        checks = _canvas_checks(first.screenshot(tmp_path / "live.png"))
-        print("canvas:", checks)
-        assert checks["std"] > 15 and checks["colours"] > 300, f"the 3-D canvas looks blank: {checks}"
-        assert checks["red"] > 30 and checks["green"] > 30, f"red and green are not in the view: {checks}"
 
         first.click("pause")
         first.wait_for(lambda: "· paused" in first.text(), "the pause")
         index = int(first.text().split("sample ")[1].split(" /")[0])
         first.click("◀ step")
         first.wait_for(lambda: f"sample {index - 1} /" in first.text(), "a step back")
-        first.screenshot(tmp_path / "paused.png")
+
+        viewer.player.seek(1.0)  # a still view early in the run, before the tutor's hands reach the objects
+        first.wait_for(lambda: "t = 1.00 s" in first.text(), "the view at 1 s")
+        time.sleep(1.5)  # let the software renderer draw the still scene
+        print(f"still after {time.monotonic() - started:.1f} s")
+        text = first.text()
+        at_one = viewer.record.sample(viewer.record.index_at(1.0)).state
+        linked = ", ".join(f"{role} = {name or 'world'}" for role, name in sorted(at_one["linked"].items()))
+        for expected in ["L2.top@L1.bottom", "selected", "interaction", "detected: red", "tutor left hand ~ red",
+                         "start 0.8", f"linked: {linked}"]:
+            assert expected in text, f"{expected!r} not on the page"
+        scene = _scene_state(first)
+        for node in ["/robot/l_hand", "/robot/torso", "/camera", "/objects/green", "/objects/blue", "/features/red/top",
+                     "/static/table", "/gaze/point", "/skill/envelope", "/schema/left", "/tutor/tutor.head",
+                     "/tutor/bones"]:
+            assert node in scene, f"scene node {node} missing"
+        for role, name in at_one["linked"].items():
+            if name is not None:
+                assert scene[f"/objects/{name}/label"] == f"{name} · {role}", "the bound objects' labels"
+        assert scene["/features/red/top/label"] == "top" and scene["/tutor/tutor.head/label"] == "tutor"
+        assert scene["/gaze/point/label"].startswith("gaze: ")
+        checks = _canvas_checks(first.screenshot(tmp_path / "still.png"))
+        print("canvas:", checks)
+        assert checks["std"] > 15 and checks["colours"] > 300, f"the 3-D canvas looks blank: {checks}"
+        assert checks["red"] > 30 and checks["green"] > 30, f"red and green are not in the view: {checks}"
+
         first.click("live")
         first.wait_for(lambda: "· live" in first.text(), "following the live run again")
+        first.screenshot(tmp_path / "live.png")
+        print(f"done after {time.monotonic() - started:.1f} s")
     finally:
         chromium.quit()

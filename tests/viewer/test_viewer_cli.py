@@ -58,3 +58,26 @@ def test_view_replay_serves_on_the_next_port_and_stops_on_ctrl_c(tmp_path, stack
             if process.poll() is None:
                 process.kill()
                 process.wait()
+
+
+def test_view_live_records_what_ran_when_killed(tmp_path):
+    path = tmp_path / "live.run.npz"
+    process = subprocess.Popen(
+        [sys.executable, "-m", "tutelage.architecture.cli", "view", "stacking", "--speed", "4", "--port", "0",
+         "--record", str(path)],
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        assert process.stdout.readline().startswith("viewer: http://127.0.0.1:")
+        assert "start look at red" in process.stdout.readline()
+        time.sleep(1.0)
+        process.send_signal(signal.SIGTERM)
+        out, err = process.communicate(timeout=20)
+        assert process.returncode == 0, err
+        assert f"run (unfinished) recorded to {path}" in out
+    finally:
+        if process.poll() is None:
+            process.kill()
+            process.wait()
+    record = load_run(path)
+    assert record.header["result"] is None and record.header["options"] == {"seed": 0, "hands": "one"}
+    assert 1.0 < record.duration < 15.0 and len(record) > 20

@@ -90,7 +90,7 @@ def pose_matrix(vector: np.ndarray) -> np.ndarray:
 
 
 @dataclass(frozen=True)
-class CameraFrame:
+class RecordedFrame:
     """One recorded head-camera frame: time [s], its JPEG and its detections (dicts, see module doc)."""
 
     time: float
@@ -123,11 +123,6 @@ class Sample:
         vector = self.poses.get(frame)
         return None if vector is None else vector[:3]
 
-    def matrix(self, frame: str) -> np.ndarray | None:
-        """World pose (4, 4) of `frame`, or None if it did not exist at this sample."""
-        vector = self.poses.get(frame)
-        return None if vector is None else pose_matrix(vector)
-
 
 class RunRecord:
     """A run, growing while it is recorded and read by a viewer at the same time.
@@ -155,7 +150,7 @@ class RunRecord:
         }
         self.times: list[float] = []
         self.states: list[dict[str, Any]] = []
-        self.camera: list[CameraFrame] = []
+        self.camera: list[RecordedFrame] = []
         self._poses: list[np.ndarray] = []
         self._frame_index: dict[str, int] = {}
         self.lock = threading.RLock()
@@ -178,7 +173,7 @@ class RunRecord:
             self.states.append(state)
             self.times.append(float(time))
 
-    def add_camera(self, frame: CameraFrame) -> None:
+    def add_camera(self, frame: RecordedFrame) -> None:
         """Append a head-camera frame (its time after the last one's)."""
         with self.lock:
             if self.camera and frame.time <= self.camera[-1].time:
@@ -222,10 +217,10 @@ class RunRecord:
                         out[n] = row[column]
             return out
 
-    def camera_at(self, time: float) -> CameraFrame | None:
+    def camera_at(self, time: float) -> RecordedFrame | None:
         """The last camera frame at or before `time`, or None."""
         with self.lock:
-            index = bisect.bisect_right([c.time for c in self.camera], time + 1e-9) - 1
+            index = bisect.bisect_right(self.camera, time + 1e-9, key=lambda frame: frame.time) - 1
             return self.camera[index] if index >= 0 else None
 
     def log_until(self, index: int) -> list[str]:
@@ -358,7 +353,7 @@ def _assemble(header: dict, states: Any, detections: Any, arrays: dict[str, np.n
     record._poses = list(poses)
     record.states = states
     record.camera = [
-        CameraFrame(float(t), jpeg[offsets[m] : offsets[m + 1]].tobytes(), detections[m])
+        RecordedFrame(float(t), jpeg[offsets[m] : offsets[m + 1]].tobytes(), detections[m])
         for m, t in enumerate(camera_times)
     ]
     return record

@@ -10,10 +10,11 @@ Building the parser imports neither viser nor the simulator; `main` does.
 from __future__ import annotations
 
 import argparse
+import signal
 import sys
 import time as wallclock
 
-from tutelage.architecture.viewer.scenarios import SCENARIOS
+from tutelage.architecture.viewer.scenarios import SCENARIOS, LiveRun
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -38,7 +39,6 @@ def main(args: argparse.Namespace) -> int:
     from tutelage.architecture.run_record import RunFileError, RunRecord, load_run
     from tutelage.architecture.viewer.learning import load_skill_source
     from tutelage.architecture.viewer.recorder import RunRecorder
-    from tutelage.architecture.viewer.scenarios import LiveRun
 
     if args.scenario is not None and args.replay is not None:
         print("error: give either a SCENARIO or --replay RUNFILE, not both", file=sys.stderr)
@@ -66,6 +66,7 @@ def main(args: argparse.Namespace) -> int:
 
     viewer = Viewer(record, live=live is not None, port=args.port, skill=skill)
     print(viewer.address_message(), flush=True)
+    signal.signal(signal.SIGTERM, _interrupt)  # `kill` stops it like Ctrl-C (saving --record)
     if live is not None:
         live.start()
     saved = False
@@ -84,6 +85,10 @@ def main(args: argparse.Namespace) -> int:
                 print(f"run (unfinished) recorded to {record.save(args.record)}")
         viewer.stop()
     return 0
+
+
+def _interrupt(signum: int, frame: object) -> None:
+    raise KeyboardInterrupt
 
 
 def _report(live: LiveRun, record_path: str | None) -> None:

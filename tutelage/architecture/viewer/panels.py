@@ -18,7 +18,7 @@ import cv2
 import numpy as np
 import viser
 
-from tutelage.architecture.run_record import CameraFrame, RunRecord, Sample
+from tutelage.architecture.run_record import RecordedFrame, RunRecord, Sample
 from tutelage.architecture.viewer.scene import linked_roles, rgb255
 
 
@@ -206,7 +206,7 @@ class ListPanel(HtmlPanel):
         return _lines_html(list(view.sample.state.get(self.key, [])), "none")
 
 
-def draw_detections(frame: CameraFrame) -> np.ndarray:
+def draw_detections(frame: RecordedFrame) -> np.ndarray:
     """The frame's image (H, W, 3) with each detection's box, centroid and label drawn on it."""
     image = np.ascontiguousarray(frame.image())
     for detection in frame.detections:
@@ -229,7 +229,7 @@ class CameraPanel(Panel):
     def build(self, gui: viser.GuiApi) -> None:
         self._image = gui.add_image(np.zeros((24, 32, 3), dtype=np.uint8), format="jpeg")
         self._caption = gui.add_html("")
-        self._shown: CameraFrame | None = None
+        self._shown: RecordedFrame | None = None
 
     def update(self, view: View) -> None:
         frame = view.record.camera_at(view.sample.time)

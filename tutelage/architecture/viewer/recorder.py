@@ -30,7 +30,7 @@ import numpy as np
 import pinocchio as pin
 from scipy.spatial.transform import Rotation
 
-from tutelage.architecture.run_record import CameraFrame, RunRecord
+from tutelage.architecture.run_record import RecordedFrame, RunRecord
 from tutelage.description.objects import ObjectDescription, Part
 from tutelage.description.robot import RobotDescription
 
@@ -246,5 +246,5 @@ class RunRecorder:
             raise ValueError(f"could not encode the camera frame at {frame.time} s, shape {image.shape}")
         with self.record.lock:
             self.record.header["robot"]["camera"]["aspect"] = image.shape[1] / image.shape[0]
-        self.record.add_camera(CameraFrame(float(frame.time), jpeg.tobytes(), [_detection(d) for d in frame.detections]))
+        self.record.add_camera(RecordedFrame(float(frame.time), jpeg.tobytes(), [_detection(d) for d in frame.detections]))
         self._next_camera = frame.time + self.camera_period

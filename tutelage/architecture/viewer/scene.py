@@ -107,7 +107,7 @@ class ScenePainter:
             camera = robot["camera"]
             self.handles["/camera"] = scene.add_camera_frustum(
                 "/camera", fov=math.radians(camera["fovy_deg"]), aspect=camera["aspect"], scale=0.12,
-                color=(60, 60, 200), thickness=0.003)
+                color=(70, 70, 90), thickness=0.003)
             for side in robot["hands"]:
                 self.handles[f"/schema/{side}"] = scene.add_line_segments(
                     f"/schema/{side}", np.zeros((1, 2, 3)), SCHEMA, thickness=0.006, visible=False)
@@ -126,7 +126,7 @@ class ScenePainter:
             _mesh(scene, f"/objects/{name}/mesh", document["parts"], document["rgba"])
             top = max(p[2] for p in document["feature_points"].values())
             self.handles[f"/objects/{name}/label"] = scene.add_label(
-                f"/objects/{name}/label", name, position=(0.0, 0.0, top + 0.04), anchor="bottom-center")
+                f"/objects/{name}/label", name, position=(0.0, 0.0, top + 0.07), anchor="bottom-center")
             for point in document["feature_points"]:
                 node = f"/features/{name}/{point}"
                 self.handles[node] = scene.add_icosphere(node, 0.006, FEATURE, visible=False)
