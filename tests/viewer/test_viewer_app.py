@@ -14,9 +14,7 @@ def viewer_of():
     viewers = []
 
     def make(record, **kwargs):
-        viewer = Viewer(record, port=0, **kwargs)
-        viewer._stop.set()  # drive render() by hand
-        viewer._thread.join()
+        viewer = Viewer(record, port=0, redraw=False, **kwargs)  # render() is called by hand
         viewers.append(viewer)
         return viewer
 

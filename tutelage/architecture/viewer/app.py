@@ -37,10 +37,12 @@ class Viewer:
         skill: a learned skill to draw in the scene, with the pool's scores.
         fps: scene redraws per second at most.
         gui_period: seconds between redraws of the panels while playing, at least.
+        redraw: run the render thread; without it the caller calls `render` (tests do).
     """
 
     def __init__(self, record: RunRecord, live: bool = False, port: int = 8080, host: str = "127.0.0.1",
-                 skill: LearnedSkill | None = None, fps: float = 25.0, gui_period: float = 0.25) -> None:
+                 skill: LearnedSkill | None = None, fps: float = 25.0, gui_period: float = 0.25,
+                 redraw: bool = True) -> None:
         self.record = record
         self.requested_port = port
         with contextlib.redirect_stdout(io.StringIO()):  # viser prints its own banner; we print the address
@@ -65,7 +67,8 @@ class Viewer:
         self._errors: set[str] = set()
         self._stop = threading.Event()
         self._thread = threading.Thread(target=self._loop, name="viewer render", daemon=True)
-        self._thread.start()
+        if redraw:
+            self._thread.start()
 
     @property
     def url(self) -> str:
@@ -81,7 +84,8 @@ class Viewer:
     def stop(self) -> None:
         """Stop redrawing and close the server."""
         self._stop.set()
-        self._thread.join(5.0)
+        if self._thread.is_alive():
+            self._thread.join(5.0)
         with contextlib.redirect_stdout(io.StringIO()):
             self.server.stop()
 
