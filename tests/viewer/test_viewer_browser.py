@@ -156,8 +156,9 @@ def live_viewer(mind_stand_in):
     options = {"sensor": "tracker", "seed": 0}
     recorder = RunRecorder("attention", options)
     live = LiveRun(with_mind, options, recorder, speed=1.0, echo=None)
-    # 10 scene updates a second: the software renderer of a loaded CI machine keeps up
-    viewer = Viewer(recorder.record, live=True, port=0, skill=load_skill_source("synthetic:stacking"), fps=10.0)
+    # software WebGL: plain lighting (the HDRI environment stalls it for seconds) and 10 scene updates a second
+    viewer = Viewer(recorder.record, live=True, port=0, skill=load_skill_source("synthetic:stacking"), fps=10.0,
+                    environment_map=False)
     live.start()
     yield viewer, live
     live.stop()
@@ -202,11 +203,10 @@ def test_live_view_in_two_tabs(tmp_path, live_viewer):
         assert len(viewer.record) > samples + 20, "the run goes on after a tab closed"
         assert first.text() != shown, "the other tab keeps updating"
 
+        first.click("pause")  # a still page answers the reads below quickly
+        first.wait_for(lambda: "· paused" in first.text(), "the pause")
         first.wait_for(lambda: all(p in first.text() for p in PANELS), "every panel")
         first.wait_for(lambda: "/objects/red" in _scene_state(first), "the objects in the scene")
-
-        first.click("pause")
-        first.wait_for(lambda: "· paused" in first.text(), "the pause")
         index = int(first.text().split("sample ")[1].split(" /")[0])
         first.click("◀ step")
         first.wait_for(lambda: f"sample {index - 1} /" in first.text(), "a step back")

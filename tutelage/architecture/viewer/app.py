@@ -38,11 +38,13 @@ class Viewer:
         fps: scene redraws per second at most.
         gui_period: seconds between redraws of the panels while playing, at least.
         redraw: run the render thread; without it the caller calls `render` (tests do).
+        environment_map: light the scene with viser's HDRI environment; without it a
+            plain sky/ground light, which software WebGL renders many times faster.
     """
 
     def __init__(self, record: RunRecord, live: bool = False, port: int = 8080, host: str = "127.0.0.1",
                  skill: LearnedSkill | None = None, fps: float = 25.0, gui_period: float = 0.25,
-                 redraw: bool = True) -> None:
+                 redraw: bool = True, environment_map: bool = True) -> None:
         self.record = record
         self.requested_port = port
         with contextlib.redirect_stdout(io.StringIO()):  # viser prints its own banner; we print the address
@@ -53,6 +55,10 @@ class Viewer:
         self.server.initial_camera.position = (0.55, -1.2, 1.5)
         self.server.initial_camera.look_at = (0.5, 0.0, 0.8)
         self.server.scene.add_grid("/floor", width=4.0, height=4.0, cell_size=0.25, section_size=1.0)
+        if not environment_map:
+            self.server.scene.configure_environment_map(None)
+            self.server.scene.add_light_hemisphere("/light", sky_color=(255, 255, 255), ground_color=(120, 110, 100),
+                                                   intensity=2.0)
         self.player = Player(live)
         self.controls = PlaybackControls(self.server.gui, self.player, record, order=0.0)
         self.painter = ScenePainter(self.server.scene)

@@ -1,6 +1,6 @@
 """`tutelage view`: run a scenario live, replay a run file, or show a learned skill, in the browser.
 
-    tutelage view SCENARIO [--seed N] [--port P] [--speed X] [--record FILE] [scenario options]
+    tutelage view SCENARIO [--seed N] [--port P] [--speed X] [--record FILE] [--plain-lighting] [options]
     tutelage view --replay RUNFILE [--port P]
     tutelage view --skill SOURCE            (also with SCENARIO or --replay)
 
@@ -27,6 +27,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--port", type=int, default=8080, help="port on 127.0.0.1 (the next free one if taken)")
     parser.add_argument("--speed", type=float, default=1.0, help="live run speed, times real time")
     parser.add_argument("--record", metavar="FILE", help="save the live run as a run file when it ends")
+    parser.add_argument("--plain-lighting", action="store_true",
+                        help="no HDRI environment lighting (much faster in a browser without a GPU)")
     options = {name: option for scenario in SCENARIOS.values() for name, option in scenario.options.items()}
     for name, option in options.items():
         parser.add_argument(f"--{name}", choices=option.choices, default=option.default, help=option.help)
@@ -64,7 +66,7 @@ def main(args: argparse.Namespace) -> int:
         record.add_sample(0.0, [], np.zeros((0, 4, 4)), {})
     from tutelage.architecture.viewer.app import Viewer
 
-    viewer = Viewer(record, live=live is not None, port=args.port, skill=skill)
+    viewer = Viewer(record, live=live is not None, port=args.port, skill=skill, environment_map=not args.plain_lighting)
     print(viewer.address_message(), flush=True)
     signal.signal(signal.SIGTERM, _interrupt)  # `kill` stops it like Ctrl-C (saving --record)
     if live is not None:

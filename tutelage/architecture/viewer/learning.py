@@ -183,9 +183,11 @@ class SegmentationPanel(Panel):
     title = "Segmentation f(t)"
     COLORS = ("#d62728", "#2ca02c", "#1f77b4", "#9467bd", "#8c564b", "#e377c2")
 
-    def __init__(self, params: SegmentationParams = SegmentationParams(), every_s: float = 1.0) -> None:
+    def __init__(self, params: SegmentationParams = SegmentationParams(), every_s: float = 2.0,
+                 points: int = 400) -> None:
         self.params = params
-        self.every_s = every_s
+        self.every_s = every_s  # recompute a growing run after this much more simulated time
+        self.points = points  # plot at most about this many samples per series
         self._computed_until = -np.inf
 
     def has_data(self, view: View) -> bool:
@@ -206,7 +208,10 @@ class SegmentationPanel(Panel):
         if not f:
             return
         p = self.params
-        data = (times, *f.values(), np.full_like(times, p.start_threshold), np.full_like(times, p.end_threshold))
+        every = slice(None, None, max(1, -(-len(times) // self.points)))
+        shown = times[every]
+        data = (shown, *(values[every] for values in f.values()), np.full_like(shown, p.start_threshold),
+                np.full_like(shown, p.end_threshold))
         if self._plot is None or len(self._plot.series) != len(data):
             series = ({"label": "t [s]"},
                       *({"label": name, "stroke": self.COLORS[i % len(self.COLORS)], "width": 1.5}
