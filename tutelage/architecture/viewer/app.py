@@ -78,6 +78,7 @@ class Viewer:
 
     @property
     def url(self) -> str:
+        """The address served, http://HOST:PORT."""
         return f"http://{self.host}:{self.port}"
 
     def address_message(self) -> str:

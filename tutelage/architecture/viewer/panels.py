@@ -80,6 +80,7 @@ class PanelHost:
         self.order = order
 
     def update(self, view: View) -> None:
+        """Build the panels whose data appeared, and redraw every built one for `view`."""
         for index, panel in enumerate(self.panels):
             folder = self.folders.get(index)
             if folder is None:

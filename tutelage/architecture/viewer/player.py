@@ -51,6 +51,7 @@ class Player:
             self.playing = True
 
     def pause(self) -> None:
+        """Stop at the shown time (and stop following a live run's end)."""
         with self._lock:
             self.playing = False
             self.follow = False

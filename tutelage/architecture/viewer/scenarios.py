@@ -101,6 +101,7 @@ class LiveRun:
         self._thread = threading.Thread(target=self._main, name=f"live {scenario.name}", daemon=True)
 
     def start(self) -> None:
+        """Start the run in its thread."""
         self._thread.start()
 
     def stop(self, timeout: float = 5.0) -> None:
