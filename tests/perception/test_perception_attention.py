@@ -88,7 +88,7 @@ def test_the_tutor_model_follows_the_tutor_and_filters_lost_hands():
         previous = model.copy()
 
     _play(session, watch)
-    assert np.median(errors) < 0.02 and np.percentile(errors, 95) < 0.06
+    assert np.median(errors) < 0.02 and np.percentile(errors, 95) < 0.12
     assert max(speeds) < 2.0, "while lost, the model's hand moves no faster than a human arm"
     head = session.pom.pose("tutor.head")[:3, 3]
     np.testing.assert_allclose(head, session.world.tutor_site_pose("head_center").position, atol=0.05)

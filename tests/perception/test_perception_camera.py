@@ -211,7 +211,7 @@ def test_an_object_out_of_view_or_cut_off_is_not_updated_until_it_is_seen_again(
     moved = rig.world.object_pose("green").position + [0.05, 0.03, 0.0]
     rig.move_object("green", moved)
     # Looking to the left, green (on the right) is first cut off by the image border, then out of view.
-    for pan, reason in [(0.7, "cut off by the image border"), (1.3, None)]:
+    for pan, reason in [(0.8, "cut off by the image border"), (1.3, None)]:
         rig.set_head(pan, 0.75)
         frame = rig.camera.capture()
         assert "green" not in frame.objects()
@@ -284,7 +284,7 @@ def test_the_tutors_hands_are_found_on_their_own_sides():
         ({}, -0.6, 0.35, "left_hand"),
         # The left arm reaches forward out of view; the robot looks down at the table, the
         # head seen last far above the image (projecting it into the image would flip sides).
-        ({"l_shoulder_pitch": -0.9, "l_elbow": -0.3}, -0.2, 0.9, "right_hand"),
+        ({"l_shoulder_pitch": -1.3, "l_elbow": -0.2}, -0.2, 0.9, "right_hand"),
     ],
 )
 def test_a_lone_hand_takes_its_side_from_where_the_head_was_last_seen(tutor, pan, tilt, side):

@@ -56,7 +56,7 @@ class HeadDescription:
     tilt_joint: str
     camera: str
     optical_frame: str
-    fovy_deg: float = 70.0
+    fovy_deg: float = 80.0
 
 
 @dataclass(frozen=True)

@@ -30,6 +30,8 @@ from tutelage.memory.kinematic_tree import WORLD, KinematicTree, RobotKinematics
 
 REAPPEARANCE_GAP = 1.0
 """An object unseen for longer than this [s] restarts its filter where it is seen again."""
+MISS_GAP = 0.25
+"""Misses further apart than this [s] are separate stretches (a sensor saw it covered in between)."""
 
 
 def confidence(age: float, a: float = -2.0, b: float = 15.0) -> float:
@@ -58,6 +60,7 @@ class ObjectRecord:
     holder: str | None = None
     filter: MedianLowPass = field(default_factory=MedianLowPass)
     missed_since: float | None = None
+    last_missed: float | None = None
 
 
 @dataclass(frozen=True)
@@ -154,7 +157,7 @@ class PersistentObjectMemory:
         if time - record.last_update > REAPPEARANCE_GAP:
             record.filter.reset()
         record.last_update = time
-        record.missed_since = None
+        record.missed_since = record.last_missed = None
         if record.holder is not None:
             return
         steadied = pose.copy()
@@ -162,16 +165,25 @@ class PersistentObjectMemory:
         self.tree.set_world_pose(name, steadied)
 
     def missed(self, name: str, time: float) -> None:
-        """A sensor looked for object `name` where it should be and did not find it (hidden, occluded)."""
+        """A sensor looked for object `name` where it should show and did not find it (hidden)."""
         self.time = max(self.time, time)
         record = self.objects.get(name)
-        if record is not None and record.missed_since is None:
+        if record is None:
+            return
+        if record.last_missed is None or time - record.last_missed > MISS_GAP:
             record.missed_since = time
+        record.last_missed = time
 
     def unseen_for(self, name: str) -> float:
-        """How long [s] sensors have been missing object `name` (0 while it is seen or merely out of view)."""
+        """How long [s] sensors have been missing object `name` without a break.
+
+        0 while it is seen, or merely out of view or covered (no sensor reported it
+        missed for `MISS_GAP`).
+        """
         record = self._record(name)
-        return 0.0 if record.missed_since is None else self.time - record.missed_since
+        if record.last_missed is None or self.time - record.last_missed > MISS_GAP:
+            return 0.0
+        return self.time - record.missed_since
 
     def observe_tutor(self, parts: dict[str, np.ndarray], time: float) -> None:
         """A sensor saw parts of the tutor ("head", "left_hand", "right_hand") at world positions (3,)."""

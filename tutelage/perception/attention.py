@@ -4,8 +4,10 @@
 
 with s_i the saliency and w_i a weight that grows for objects near the border of the
 camera's field of view, so that the robot keeps every salient object in view. The
-tutor's head joins the sum with its own weight, raised strongly while the robot waits
-for the tutor's answer, so the robot then looks at the tutor. When nothing is salient
+tutor's hands join the sum with a saliency that grows with their speed (a gesturing
+hand draws the eye, and the robot must see it to read the gesture), and the tutor's
+head with its own weight, raised strongly while the robot waits for the tutor's
+answer, so the robot then looks at the tutor. When nothing is salient
 the robot looks in a default direction (the middle of the table); when it waits for
 the tutor before it has ever seen the tutor, it looks where a tutor would stand.
 """
@@ -29,6 +31,7 @@ class GazeSettings:
         confidence: c_s, the confidence an object needs to attract the gaze.
         border_gain: how much the weight rises at the border of the field of view.
         border_start: fraction of the half field of view where the rise starts.
+        hand_saliency: a tutor hand's saliency at `hand_speed` or faster (less when slower).
         head_saliency: the tutor head's saliency in the sum.
         head_weight: its weight normally, and `waiting_head_weight` while waiting.
         default: where to look when nothing is salient (world, (3,)).
@@ -38,6 +41,8 @@ class GazeSettings:
     confidence: float = 0.5
     border_gain: float = 3.0
     border_start: float = 0.5
+    hand_saliency: float = 0.4
+    hand_speed: float = 0.3
     head_saliency: float = 0.15
     head_weight: float = 0.0
     waiting_head_weight: float = 400.0
@@ -97,6 +102,14 @@ class Attention:
                 points.append(point)
                 weights.append(value * self.border_weight(point))
                 names.append(name)
+        if self.pom.tutor is not None:
+            for side in ("left", "right"):
+                activity = min(1.0, self.saliency.hand_speed(side) / settings.hand_speed)
+                if activity > 0.0:
+                    point = self.pom.tutor.parts[f"{side}_hand"]
+                    points.append(point)
+                    weights.append(settings.hand_saliency * activity * self.border_weight(point))
+                    names.append(f"tutor.{side}_hand")
         head_weight = settings.waiting_head_weight if self.waiting_for_tutor else settings.head_weight
         if self.pom.tutor is not None and head_weight > 0.0:
             points.append(self.pom.tutor.parts["head"])

@@ -17,7 +17,8 @@ Each frame (at the camera's rate):
    means occluded, much larger means merged with something of its colour. Objects
    without such a blob (out of view, hidden, occluded) are not updated.
 6. Objects are reported with `pom.observe`, the tutor's head and hands with
-   `pom.observe_tutor` (where the POM has it).
+   `pom.observe_tutor`; a known object that should be in plain sight but is not
+   found is reported with `pom.missed` (hidden).
 
 The sensor reads only the rendered images and the POM (the camera's pose, the known
 objects' descriptions, their last poses to match same-coloured objects).
@@ -26,12 +27,13 @@ objects' descriptions, their last poses to match same-coloured objects).
 from __future__ import annotations
 
 import math
+from collections import deque
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from tutelage.memory.pom import PersistentObjectMemory
-from tutelage.perception.camera_geometry import PinholeIntrinsics, transform_points
+from tutelage.memory.pom import PersistentObjectMemory, feature_frame
+from tutelage.perception.camera_geometry import PinholeIntrinsics, inverse_transform_points, transform_points
 from tutelage.perception.color_segmentation import Blob, ColorModel, ColorSegmenter, ColorThresholds, principal_axis
 from tutelage.perception.object_pose import fit_pose, object_rotation, silhouette, tilt_from_image_angle, yaw_of
 from tutelage.perception.object_shape import ObjectShape, rotation_z
@@ -39,6 +41,13 @@ from tutelage.perception.tutor_parts import HEAD, TutorAppearance, locate_tutor_
 from tutelage.scenarios.world import World
 
 SKIN = "tutor:skin"
+HAND_COVER = 0.25
+"""A moving tutor hand this close [m] to an unseen object is taken to handle (and cover) it."""
+HANDLING_SPAN = 0.03
+HANDLING_WINDOW = 0.5
+"""A tutor hand that moved over HANDLING_SPAN [m] within HANDLING_WINDOW [s] is handling what it is near."""
+IN_FRONT = 0.05
+"""Depth differences [m] smaller than this are the same surface."""
 
 
 @dataclass(frozen=True)
@@ -199,6 +208,8 @@ class HeadCamera:
         self._origin: float | None = None
         self._next_time = 0.0
         self._last_head: np.ndarray | None = None
+        self._hand_history: dict[str, deque[tuple[float, np.ndarray]]] = {}
+        self.last_frame: CameraFrame | None = None
 
     # -- the sensor ----------------------------------------------------------------------
 
@@ -221,6 +232,7 @@ class HeadCamera:
         rgb, depth = self.render()
         frame = self.detect(rgb, depth, self.pom.tree.pose(self.optical_frame), self.world.time)
         self.report(frame)
+        self.last_frame = frame
         return frame
 
     def render(self) -> tuple[np.ndarray, np.ndarray]:
@@ -228,12 +240,78 @@ class HeadCamera:
         return self.world.render(self.camera, self.intrinsics.width, self.intrinsics.height)
 
     def report(self, frame: CameraFrame) -> None:
-        """Put a frame's detections into the POM: objects by `observe`, the tutor by `observe_tutor`."""
-        for name, detection in frame.objects().items():
+        """Put a frame's detections into the POM: objects by `observe`, the tutor by `observe_tutor`.
+
+        A known object that is not detected although it should show is reported as
+        missed (`_should_show`): it has been taken out of sight (hidden).
+        """
+        detected = frame.objects()
+        for name, detection in detected.items():
             self.pom.observe(name, detection.pose, frame.time)
+        handling = self._handling_hands(frame.time)
+        for name in self.pom.objects:
+            if name not in detected and self._should_show(name, frame, handling):
+                self.pom.missed(name, frame.time)
         parts = frame.tutor_parts()
-        if parts and hasattr(self.pom, "observe_tutor"):
+        if parts:
             self.pom.observe_tutor(parts, frame.time)
+
+    def _handling_hands(self, time: float) -> list[np.ndarray]:
+        """The tutor's hands (world (3,), as the tutor model has them) that moved over `HANDLING_SPAN`
+        [m] within the last `HANDLING_WINDOW` seconds (a speed from two frames would alias a shake)."""
+        tutor = self.pom.tutor
+        if tutor is None:
+            return []
+        moving = []
+        for part in ("left_hand", "right_hand"):
+            history = self._hand_history.setdefault(part, deque())
+            history.append((time, tutor.parts[part].copy()))
+            while time - history[0][0] > HANDLING_WINDOW:
+                history.popleft()
+            positions = np.array([p for _, p in history])
+            if np.max(np.ptp(positions, axis=0)) > HANDLING_SPAN:
+                moving.append(tutor.parts[part])
+        return moving
+
+    def _should_show(self, name: str, frame: CameraFrame, handling: list[np.ndarray], margin: int = 8) -> bool:
+        """Whether object `name` would show in `frame` if it were where it was last seen.
+
+        It would if its last known centre projects into the image and the depth image
+        shows nothing in front of it but, at most, the table (an object gone below the
+        table's edge is hidden) - unless a moving tutor hand is within `HAND_COVER` of
+        it (the tutor handles it and the hand covers it). Something else in front (a
+        hand, another object) covers it: not missed.
+        """
+        centre = self.pom.pose(feature_frame(name, "center"))[:3, 3]
+        if any(np.linalg.norm(hand - centre) < HAND_COVER for hand in handling):
+            return False
+        local = inverse_transform_points(frame.camera_pose, centre[None])[0]
+        if local[2] <= 0.1:
+            return False
+        u, v = self.intrinsics.project(local[None])[0]
+        if not (margin <= u < self.intrinsics.width - margin and margin <= v < self.intrinsics.height - margin):
+            return False
+        seen = float(frame.depth[int(round(v)), int(round(u))])
+        if seen > local[2] - IN_FRONT:
+            return True
+        ray = (centre - frame.camera_pose[:3, 3]) / local[2]  # world step per metre of depth
+        return any(abs(seen - depth) < IN_FRONT for depth in self._static_depths(frame.camera_pose[:3, 3], ray))
+
+    def _static_depths(self, origin: np.ndarray, ray: np.ndarray) -> list[float]:
+        """Depths at which the ray origin + d * ray enters the POM's static boxes (the table)."""
+        depths = []
+        for element in self.pom.static.values():
+            if element.part.shape != "box":
+                continue
+            local_origin = element.pose[:3, :3].T @ (origin - element.pose[:3, 3])
+            local_ray = element.pose[:3, :3].T @ ray
+            half = np.asarray(element.part.size)
+            with np.errstate(divide="ignore", invalid="ignore"):
+                t1, t2 = (-half - local_origin) / local_ray, (half - local_origin) / local_ray
+            near, far = np.nanmax(np.minimum(t1, t2)), np.nanmin(np.maximum(t1, t2))
+            if near <= far and far > 0.0:
+                depths.append(float(max(near, 0.0)))
+        return depths
 
     # -- processing ----------------------------------------------------------------------
 

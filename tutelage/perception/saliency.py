@@ -7,8 +7,9 @@ tutor's cues, all read from the POM (the tutor model and the objects):
   object moves faster than `move_speed` within `hand_reach` of a tutor hand;
 - tapping it (a hand touches it and it moves): a pulse of `tap_pulse` per touch;
 - pointing at it (the ray from a shoulder through the stretched arm's hand passes
-  within `point_radius` of it, while that hand is held still, away from the object,
-  so that a reach for an object is not a point): rises at `point_gain` per second;
+  within `point_radius` of it, while that hand has been held still for `point_hold`,
+  away from the object, so that a reach for an object is not a point): rises at
+  `point_gain` per second;
 - hiding it: once the sensors have missed it (looked where it should be and not found
   it) for `unseen_after`, it decays fast (time constant `hide_tau`); when it is seen
   again it starts from the `baseline` every visible object has, and becomes salient
@@ -45,10 +46,11 @@ class SaliencySettings:
     tap_pulse: float = 0.2
     touch_distance: float = 0.03
     tap_motion: float = 0.004
-    point_gain: float = 0.45
+    point_gain: float = 0.6
     point_radius: float = 0.08
     point_arm: float = 0.45
     point_still: float = 0.1
+    point_hold: float = 0.4
     point_away: float = 0.15
     unseen_after: float = 0.5
     hide_tau: float = 0.5
@@ -79,6 +81,7 @@ class Saliency:
         self._touch_start: dict[str, np.ndarray] = {}
         self._time: float | None = None
         self._last_cue: dict[tuple[str, str], float] = {}
+        self._still_since: dict[str, float] = {}
         self.cues: list[tuple[float, str, str]] = []
 
     def update(self, time: float) -> dict[str, str | None]:
@@ -93,7 +96,9 @@ class Saliency:
             for side in ("left", "right"):
                 hand = tutor.parts[f"{side}_hand"]
                 speed = np.linalg.norm(self._velocity(f"tutor.{side}_hand", hand, time))
-                if speed < settings.point_still:
+                if speed >= settings.point_still:
+                    self._still_since.pop(side, None)
+                elif time - self._still_since.setdefault(side, time) >= settings.point_hold:
                     arms.append((tutor.parts[f"{side}_shoulder"], hand))
         for name, record in self.pom.objects.items():
             value = self.values.get(name, settings.baseline)
@@ -101,13 +106,18 @@ class Saliency:
                 self.values[name] = value * math.exp(-dt / settings.hide_tau)
                 self._history.pop(name, None)
                 continue
-            if record.last_update < time - settings.unseen_after:
-                self.values[name] = value  # out of view: nothing new about it
-                continue
             position = self.pom.pose(name)[:3, 3]
-            velocity = self._velocity(name, position, time)
+            gain = self._pointing(name, position, arms, dt, time)
+            if record.last_update < time - settings.unseen_after:
+                # Out of view, or covered by the tutor's hand: a hand moving where the
+                # object was last seen is handling it.
+                if any(self._moving_near(side, tutor, position, time) for side in ("left", "right")):
+                    gain += settings.move_gain * dt
+                    self._note(time, name, "moved by the tutor")
+                self.values[name] = min(1.0, value + gain)
+                continue
             value = settings.baseline + (value - settings.baseline) * math.exp(-dt / settings.decay_tau)
-            value += self._cues(name, position, velocity, hands, arms, dt, time)
+            value += gain + self._handling(name, position, hands, dt, time)
             self.values[name] = min(1.0, max(value, settings.baseline))
         self.ranking = self._sorted()
         linked = {
@@ -119,10 +129,11 @@ class Saliency:
 
     # -- cues ----------------------------------------------------------------------------
 
-    def _cues(self, name, position, velocity, hands, arms, dt, time) -> float:
+    def _handling(self, name: str, position: np.ndarray, hands: list[np.ndarray], dt: float, time: float) -> float:
+        """Saliency gained from being moved near a tutor hand or tapped (seen objects)."""
         settings = self.settings
         gain = 0.0
-        description = self.pom.description(name)
+        velocity = self._velocity(name, position, time)
         distances = [self._distance(h, name) for h in hands]
         if any(d < settings.hand_reach for d in distances) and np.linalg.norm(velocity) > settings.move_speed:
             gain += settings.move_gain * dt
@@ -135,18 +146,39 @@ class Saliency:
                 gain += settings.tap_pulse
                 self._note(time, name, "tapped")
         self._touching[name] = touching
+        return gain
+
+    def _pointing(self, name: str, position: np.ndarray, arms, dt: float, time: float) -> float:
+        """Saliency gained from a pointing arm whose ray passes near the object (seen or not)."""
+        settings = self.settings
+        centre = position + [0.0, 0.0, 0.5 * self.pom.description(name).height]
+        gain = 0.0
         for shoulder, hand in arms:
             arm = hand - shoulder
             length = np.linalg.norm(arm)
             if length < settings.point_arm:
                 continue
             ray = arm / length
-            target = position + [0.0, 0.0, 0.5 * description.height] - hand
+            target = centre - hand
             along = target @ ray
             if along > settings.point_away and np.linalg.norm(target - along * ray) < settings.point_radius + 0.08 * along:
                 gain += settings.point_gain * dt
                 self._note(time, name, "pointed at")
         return gain
+
+    def hand_speed(self, side: str) -> float:
+        """Speed [m/s] of the tutor's hand on `side` over the last 0.2 s (0 before it is known)."""
+        history = self._history.get(f"tutor.{side}_hand")
+        if not history or len(history) < 2 or history[-1][0] - history[0][0] < 0.05:
+            return 0.0
+        return float(np.linalg.norm(history[-1][1] - history[0][1]) / (history[-1][0] - history[0][0]))
+
+    def _moving_near(self, side: str, tutor, point: np.ndarray, time: float) -> bool:
+        """Whether the tutor's hand on `side` moves faster than `move_speed` within `hand_reach` of `point`."""
+        if tutor is None:
+            return False
+        near = np.linalg.norm(tutor.parts[f"{side}_hand"] - point) <= self.settings.hand_reach + 0.05
+        return near and self.hand_speed(side) > self.settings.move_speed
 
     def _distance(self, hand: np.ndarray, name: str) -> float:
         """Distance [m] from a tutor hand's palm centre to the object's bounding cylinder, less the palm's half thickness."""

@@ -49,7 +49,14 @@ class TutorModel:
         self.ik = NullSpaceIK(self.tree, dt, max_speed=description.max_joint_speed, damping=1e-3)
         self.q = description.rest_vector(self.kinematics.joint_names)
         nv = self.kinematics.nv
-        self._posture = Goal(Posture(list(range(nv)), nv, name="tutor model rest"), self.q.copy(), 0.03)
+        arm_joints = {self.kinematics.joint_index(j) for arm in description.arms.values() for j in arm.joints}
+        trunk = [i for i in range(nv) if i not in arm_joints]
+        arms = sorted(arm_joints)
+        # The trunk keeps upright unless the head is seen elsewhere; the arms go where the hands are.
+        self._postures = [
+            Goal(Posture(trunk, nv, name="tutor model trunk"), self.q[trunk], 0.3),
+            Goal(Posture(arms, nv, name="tutor model arms"), self.q[arms], 0.03),
+        ]
         self._tasks = {
             "head": Position(description.head),
             "left_hand": Position(description.arm("left").palm),
@@ -74,8 +81,8 @@ class TutorModel:
             for node in NODES:
                 self.pom.tree.add(f"tutor.{node}", WORLD, np.eye(4))
         to_base = inverse(self.base)
-        goals = [self._posture] + [
-            Goal(self._tasks[part], to_base[:3, :3] @ position + to_base[:3, 3], 0.3 if part == "head" else 1.0)
+        goals = self._postures + [
+            Goal(self._tasks[part], to_base[:3, :3] @ position + to_base[:3, 3])
             for part, position in fresh.items()
         ]
         self.q = self.ik.step(self.q, goals).q

@@ -71,10 +71,11 @@ class WorldView:
         return self.body.shoulder(side)
 
     def hidden_place(self, side: str) -> np.ndarray:
-        """Beside the tutor's hip, as low as the arm reaches: out of the robot's sight and the tracker's range."""
+        """Beside the tutor's hip, as low as the arm reaches: below the table's edge as the
+        robot sees it, and out of the tracker's range."""
         base = self.base_position()
         sign = 1.0 if side == "right" else -1.0
-        return np.array([base[0] - 0.05, base[1] + sign * 0.42, self.table_height - 0.17])
+        return np.array([base[0] - 0.08, base[1] + sign * 0.40, self.table_height - 0.17])
 
     def base_position(self) -> np.ndarray:
         return self.body.base[:3, 3].copy()

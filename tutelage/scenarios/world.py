@@ -395,13 +395,18 @@ def _compose(
     spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
     spec.option.impratio = 10.0
     spec.option.cone = mujoco.mjtCone.mjCONE_ELLIPTIC
-    spec.visual.headlight.ambient = [0.35, 0.35, 0.35]
+    # Moderate light: bright faces would clip in the camera and lose their hue.
+    spec.visual.headlight.ambient = [0.3, 0.3, 0.3]
+    spec.visual.headlight.diffuse = [0.3, 0.3, 0.3]
+    spec.visual.headlight.specular = [0.0, 0.0, 0.0]
     spec.visual.quality.shadowsize = 0
     spec.visual.quality.offsamples = 0
     world = spec.worldbody
     world.add_geom(name="floor", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[3, 3, 0.1], rgba=[0.42, 0.44, 0.47, 1])
-    world.add_light(name="key", pos=[0.6, 0.5, 2.6], dir=[0, -0.2, -1], diffuse=[0.7, 0.7, 0.7], castshadow=False)
-    world.add_light(name="fill", pos=[1.6, -0.8, 2.2], dir=[-0.5, 0.3, -1], diffuse=[0.3, 0.3, 0.3], castshadow=False)
+    world.add_light(name="key", pos=[0.6, 0.5, 2.6], dir=[0, -0.2, -1], diffuse=[0.45, 0.45, 0.45],
+                    specular=[0.1, 0.1, 0.1], castshadow=False)
+    world.add_light(name="fill", pos=[1.6, -0.8, 2.2], dir=[-0.5, 0.3, -1], diffuse=[0.2, 0.2, 0.2],
+                    specular=[0.0, 0.0, 0.0], castshadow=False)
     table = scene.table
     body = world.add_body(name="table", pos=[table.center[0], table.center[1], table.height / 2.0])
     body.add_geom(

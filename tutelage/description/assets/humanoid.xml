@@ -37,7 +37,7 @@
           <joint name="head_tilt" type="hinge" axis="0 1 0" range="-0.5 1.2" damping="2" armature="0.02"/>
           <geom name="head" type="sphere" size="0.09" pos="0.01 0 0.08" rgba="0.75 0.76 0.80 1"/>
           <geom name="visor" type="box" size="0.02 0.07 0.025" pos="0.085 0 0.09" rgba="0.1 0.1 0.12 1" contype="0" conaffinity="0"/>
-          <camera name="head_camera" pos="0.105 0 0.09" xyaxes="0 -1 0 0 0 1" fovy="70"/>
+          <camera name="head_camera" pos="0.105 0 0.09" xyaxes="0 -1 0 0 0 1" fovy="80"/>
           <site name="head_camera_optical" pos="0.105 0 0.09" quat="-0.5 0.5 -0.5 0.5" size="0.01"/>
         </body>
       </body>

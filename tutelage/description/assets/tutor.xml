@@ -21,8 +21,8 @@
   <worldbody>
     <body name="base" pos="0 0 0" gravcomp="1">
       <inertial pos="0 0 0.5" mass="30" diaginertia="2 2 0.5"/>
-      <geom name="legs" type="capsule" size="0.12" fromto="0 0 0.10 0 0 0.85" rgba="0.18 0.20 0.28 1"/>
-      <body name="waist_yaw_link" pos="0 0 0.95" gravcomp="1">
+      <geom name="legs" type="capsule" size="0.12" fromto="0 0 0.10 0 0 0.80" rgba="0.18 0.20 0.28 1"/>
+      <body name="waist_yaw_link" pos="0 0 0.90" gravcomp="1">
         <inertial pos="0 0 0" mass="0.5" diaginertia="1e-3 1e-3 1e-3"/>
         <joint name="waist_yaw" type="hinge" axis="0 0 1" range="-0.6 0.6" damping="20" armature="0.2"/>
         <body name="waist_pitch_link" gravcomp="1">
@@ -32,10 +32,10 @@
             <inertial pos="0 0 0.3" mass="20" diaginertia="0.5 0.5 0.2"/>
             <joint name="waist_roll" type="hinge" axis="1 0 0" range="-0.3 0.3" damping="20" armature="0.2"/>
             <geom name="chest" type="capsule" size="0.15" fromto="0 0 0.10 0 0 0.40" rgba="0.30 0.33 0.45 1"/>
-            <site name="l_shoulder_site" pos="0 0.19 0.47" size="0.01"/>
-            <site name="r_shoulder_site" pos="0 -0.19 0.47" size="0.01"/>
+            <site name="l_shoulder_site" pos="0 0.19 0.44" size="0.01"/>
+            <site name="r_shoulder_site" pos="0 -0.19 0.44" size="0.01"/>
 
-            <body name="neck_pitch_link" pos="0 0 0.55" gravcomp="1">
+            <body name="neck_pitch_link" pos="0 0 0.52" gravcomp="1">
               <inertial pos="0 0 0" mass="0.3" diaginertia="5e-4 5e-4 5e-4"/>
               <joint name="neck_pitch" type="hinge" axis="0 1 0" range="-0.5 0.8" damping="5" armature="0.05"/>
               <body name="head" gravcomp="1">
@@ -49,7 +49,7 @@
             </body>
 
             <!-- left arm (+y of the tutor) -->
-            <body name="l_shoulder_pitch_link" pos="0 0.19 0.47" gravcomp="1">
+            <body name="l_shoulder_pitch_link" pos="0 0.19 0.44" gravcomp="1">
               <inertial pos="0 0 0" mass="0.4" diaginertia="4e-4 4e-4 4e-4"/>
               <joint name="l_shoulder_pitch" type="hinge" axis="0 1 0" range="-3.0 1.0" damping="4" armature="0.05"/>
               <geom name="l_shoulder" type="sphere" size="0.055" rgba="0.30 0.33 0.45 1"/>
@@ -59,15 +59,15 @@
                 <body name="l_upper_arm" gravcomp="1">
                   <inertial pos="0 0 -0.15" mass="2.0" diaginertia="0.015 0.015 0.002"/>
                   <joint name="l_shoulder_yaw" type="hinge" axis="0 0 1" range="-1.5 1.5" damping="3" armature="0.03"/>
-                  <geom name="l_upper_arm" type="capsule" size="0.045" fromto="0 0 -0.04 0 0 -0.27" rgba="0.30 0.33 0.45 1"/>
-                  <body name="l_forearm" pos="0 0 -0.30" gravcomp="1">
+                  <geom name="l_upper_arm" type="capsule" size="0.045" fromto="0 0 -0.04 0 0 -0.29" rgba="0.30 0.33 0.45 1"/>
+                  <body name="l_forearm" pos="0 0 -0.32" gravcomp="1">
                     <inertial pos="0 0 -0.13" mass="1.2" diaginertia="0.007 0.007 0.001"/>
                     <joint name="l_elbow" type="hinge" axis="0 1 0" range="-2.6 0.0" damping="3" armature="0.03"/>
-                    <geom name="l_forearm" type="capsule" size="0.038" fromto="0 0 -0.02 0 0 -0.25" rgba="0.30 0.33 0.45 1"/>
+                    <geom name="l_forearm" type="capsule" size="0.038" fromto="0 0 -0.02 0 0 -0.26" rgba="0.30 0.33 0.45 1"/>
                     <body name="l_forearm_roll_link" gravcomp="1">
                       <inertial pos="0 0 -0.2" mass="0.1" diaginertia="1e-4 1e-4 1e-4"/>
                       <joint name="l_forearm_roll" type="hinge" axis="0 0 1" range="-1.6 1.6" damping="1" armature="0.02"/>
-                      <body name="l_wrist_link" pos="0 0 -0.27" gravcomp="1">
+                      <body name="l_wrist_link" pos="0 0 -0.28" gravcomp="1">
                         <inertial pos="0 0 0" mass="0.1" diaginertia="1e-4 1e-4 1e-4"/>
                         <joint name="l_wrist_pitch" type="hinge" axis="0 1 0" range="-1.2 1.2" damping="1" armature="0.02"/>
                         <body name="l_hand" gravcomp="1">
@@ -84,7 +84,7 @@
             </body>
 
             <!-- right arm (-y of the tutor), the mirror image of the left one -->
-            <body name="r_shoulder_pitch_link" pos="0 -0.19 0.47" gravcomp="1">
+            <body name="r_shoulder_pitch_link" pos="0 -0.19 0.44" gravcomp="1">
               <inertial pos="0 0 0" mass="0.4" diaginertia="4e-4 4e-4 4e-4"/>
               <joint name="r_shoulder_pitch" type="hinge" axis="0 1 0" range="-3.0 1.0" damping="4" armature="0.05"/>
               <geom name="r_shoulder" type="sphere" size="0.055" rgba="0.30 0.33 0.45 1"/>
@@ -94,15 +94,15 @@
                 <body name="r_upper_arm" gravcomp="1">
                   <inertial pos="0 0 -0.15" mass="2.0" diaginertia="0.015 0.015 0.002"/>
                   <joint name="r_shoulder_yaw" type="hinge" axis="0 0 1" range="-1.5 1.5" damping="3" armature="0.03"/>
-                  <geom name="r_upper_arm" type="capsule" size="0.045" fromto="0 0 -0.04 0 0 -0.27" rgba="0.30 0.33 0.45 1"/>
-                  <body name="r_forearm" pos="0 0 -0.30" gravcomp="1">
+                  <geom name="r_upper_arm" type="capsule" size="0.045" fromto="0 0 -0.04 0 0 -0.29" rgba="0.30 0.33 0.45 1"/>
+                  <body name="r_forearm" pos="0 0 -0.32" gravcomp="1">
                     <inertial pos="0 0 -0.13" mass="1.2" diaginertia="0.007 0.007 0.001"/>
                     <joint name="r_elbow" type="hinge" axis="0 1 0" range="-2.6 0.0" damping="3" armature="0.03"/>
-                    <geom name="r_forearm" type="capsule" size="0.038" fromto="0 0 -0.02 0 0 -0.25" rgba="0.30 0.33 0.45 1"/>
+                    <geom name="r_forearm" type="capsule" size="0.038" fromto="0 0 -0.02 0 0 -0.26" rgba="0.30 0.33 0.45 1"/>
                     <body name="r_forearm_roll_link" gravcomp="1">
                       <inertial pos="0 0 -0.2" mass="0.1" diaginertia="1e-4 1e-4 1e-4"/>
                       <joint name="r_forearm_roll" type="hinge" axis="0 0 1" range="-1.6 1.6" damping="1" armature="0.02"/>
-                      <body name="r_wrist_link" pos="0 0 -0.27" gravcomp="1">
+                      <body name="r_wrist_link" pos="0 0 -0.28" gravcomp="1">
                         <inertial pos="0 0 0" mass="0.1" diaginertia="1e-4 1e-4 1e-4"/>
                         <joint name="r_wrist_pitch" type="hinge" axis="0 1 0" range="-1.2 1.2" damping="1" armature="0.02"/>
                         <body name="r_hand" gravcomp="1">
