@@ -3,13 +3,13 @@
 import numpy as np
 import pytest
 
+from tutelage.architecture.session import table_element
 from tutelage.control.attractor import Attractor
 from tutelage.control.collision import CollisionAvoidance
 from tutelage.control.controller import TaskController
 from tutelage.control.ik import Goal, NullSpaceIK
 from tutelage.control.tasks import Position, Posture
 from tutelage.description.robot import builtin_humanoid
-from tutelage.architecture.session import table_element
 from tutelage.memory.pom import PersistentObjectMemory
 from tutelage.scenarios.scene import stacking_scene
 

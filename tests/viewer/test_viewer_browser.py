@@ -13,7 +13,6 @@ reads the panels' text and the scene tree from the page and checks the screensho
 
 import base64
 import json
-import re
 import shutil
 import socket
 import subprocess
@@ -25,10 +24,11 @@ import numpy as np
 import pytest
 from websockets.sync.client import connect
 
+from tutelage.architecture.scenario_runs import SCENARIOS, Scenario
 from tutelage.architecture.viewer.app import Viewer
 from tutelage.architecture.viewer.learning import load_skill_source
 from tutelage.architecture.viewer.recorder import RunRecorder
-from tutelage.architecture.viewer.scenarios import SCENARIOS, LiveRun, Scenario
+from tutelage.architecture.viewer.scenarios import LiveRun
 
 CHROMIUM = shutil.which("chromium")
 pytestmark = [

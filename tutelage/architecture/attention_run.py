@@ -11,7 +11,7 @@ posture events, once with the motion tracker and once with the head camera.
 from __future__ import annotations
 
 import time as wallclock
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from typing import Any
 
 from tutelage.architecture.session import Session
@@ -20,7 +20,6 @@ from tutelage.description.tutor import builtin_tutor
 from tutelage.scenarios import gestures as g
 from tutelage.scenarios.scene import attention_scene
 from tutelage.scenarios.tutor_script import TutorScript
-
 
 GREETING = 1.5
 """For the first seconds the robot looks at the tutor, as if greeting (and so finds the tutor)."""
@@ -58,7 +57,7 @@ def run_attention(
     seed: int,
     echo: Callable[[str], None] | None = print,
     sample_period: float = 0.1,
-    observers: list[Callable[[Session], None]] = (),
+    observers: Sequence[Callable[[Session], None]] = (),
 ) -> dict[str, Any]:
     """Play `script` with the robot attending through `sensor`; returns the record of the run.
 
@@ -145,12 +144,20 @@ def attention_checks(record: dict[str, Any]) -> dict[str, bool]:
     }
 
 
-def run_attention_scenario(seed: int, sensors: tuple[str, ...] = ("tracker", "camera"), echo=print) -> dict[str, Any]:
-    """The attention run with each sensor; the result holds every record and its checks."""
+def run_attention_scenario(
+    seed: int,
+    sensors: tuple[str, ...] = ("tracker", "camera"),
+    echo: Callable[[str], None] | None = print,
+    observers: Sequence[Callable[[Session], None]] = (),
+) -> dict[str, Any]:
+    """The attention run with each sensor in turn; the result holds every record and its checks.
+
+    `observers` watch the first sensor's session only (a run recorder records one run).
+    """
     script = attention_script(seed)
     result: dict[str, Any] = {"scenario": "attention", "seed": seed, "script": [s.describe() for s in script.steps]}
-    for sensor in sensors:
-        record = run_attention(script, sensor, seed, echo=echo)
+    for k, sensor in enumerate(sensors):
+        record = run_attention(script, sensor, seed, echo=echo, observers=observers if k == 0 else ())
         record["checks"] = attention_checks(record)
         result[sensor] = record
     result["success"] = all(all(result[s]["checks"].values()) for s in sensors)

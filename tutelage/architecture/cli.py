@@ -1,22 +1,33 @@
-"""The `tutelage` command line."""
+"""The `tutelage` command line.
+
+    tutelage run SCENARIO [--seed N] [--result FILE] [--record FILE] [--quiet] [scenario options]
+    tutelage view ...    (see tutelage.architecture.viewer.command)
+
+Scenarios and their options come from `tutelage.architecture.scenario_runs.SCENARIOS`.
+"""
 
 from __future__ import annotations
 
 import argparse
 import sys
 
+from tutelage.architecture.scenario_runs import SCENARIOS
+
 
 def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="tutelage", description="Interactive imitation learning of object movement skills.")
     commands = parser.add_subparsers(dest="command", required=True)
     run = commands.add_parser("run", help="run a scenario headless")
-    run.add_argument("scenario", choices=["stacking"], help="which scenario")
-    run.add_argument("--scripted", action="store_true", help="run the scripted (not learned) sequence")
-    run.add_argument("--hands", choices=["one", "both"], default="one", help="one-handed or bimanual")
-    run.add_argument("--seed", type=int, default=0, help="seed of the scene's random placements")
+    run.add_argument("scenario", choices=sorted(SCENARIOS), help="; ".join(f"{s.name}: {s.help}" for s in SCENARIOS.values()))
+    run.add_argument("--scripted", action="store_true",
+                     help="run the scripted (not learned) sequence; the only kind so far, so also the default")
+    run.add_argument("--seed", type=int, default=0, help="seed of the scene's random placements and of the tutor")
     run.add_argument("--result", metavar="FILE", help="write the JSON result here")
-    run.add_argument("--quiet", action="store_true", help="print only the final summary")
     run.add_argument("--record", metavar="FILE", help="record the run for `tutelage view --replay FILE`")
+    run.add_argument("--quiet", action="store_true", help="print only the final summary")
+    options = {name: option for scenario in SCENARIOS.values() for name, option in scenario.options.items()}
+    for name, option in options.items():
+        run.add_argument(f"--{name}", choices=option.choices, default=option.default, help=option.help)
     from tutelage.architecture.viewer import command as view_command
 
     view_command.add_arguments(commands.add_parser("view", help="watch a run live or replayed in the browser"))
@@ -30,23 +41,16 @@ def main(argv: list[str] | None = None) -> int:
 
         return view_command.main(args)
     from tutelage.architecture.results import write_json_atomic
-    from tutelage.architecture.stacking_run import run_scripted_stacking
 
+    scenario = SCENARIOS[args.scenario]
+    options = {"seed": args.seed, **{name: getattr(args, name) for name in scenario.options}}
     recorder = None
     if args.record:
         from tutelage.architecture.viewer.recorder import RunRecorder
 
-        recorder = RunRecorder("stacking", {"hands": args.hands, "seed": args.seed})
-    observers = [recorder] if recorder is not None else []
-    result = run_scripted_stacking(args.hands, args.seed, echo=None if args.quiet else print, observers=observers)
-    measured = result["measured"]
-    verdict = "SUCCESS" if result["success"] else "FAILURE"
-    print(
-        f"{verdict}: stacking ({result['mode']}, {args.hands} hand{'s' if args.hands == 'both' else ''}, seed {args.seed}): "
-        f"horizontal error {measured['horizontal_error'] * 100:.2f} cm, tilt {measured['tilt_deg']:.1f} deg, "
-        f"gap {measured['vertical_gap'] * 1000:.1f} mm, sim {result['sim_time_s']:.1f} s in {result['wall_time_s']:.1f} s wall"
-        + (f" ({result['failure']})" if result["failure"] else "")
-    )
+        recorder = RunRecorder(scenario.name, options)
+    result = scenario.run(options, [recorder] if recorder is not None else [], None if args.quiet else print)
+    print(scenario.summary(result))
     if args.result:
         print(f"result written to {write_json_atomic(args.result, result)}")
     if recorder is not None:

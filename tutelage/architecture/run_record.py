@@ -55,7 +55,6 @@ import bisect
 import io
 import json
 import os
-import tempfile
 import threading
 import zipfile
 from dataclasses import dataclass
@@ -64,6 +63,8 @@ from typing import Any
 
 import numpy as np
 from scipy.spatial.transform import Rotation
+
+from tutelage.files import write_atomic
 
 FORMAT = "tutelage.run"
 VERSION = 1
@@ -235,21 +236,13 @@ class RunRecord:
         path = Path(path)
         with self.lock:
             members = self._members()
-        path.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-        try:
-            os.fchmod(fd, 0o644)
-            with os.fdopen(fd, "wb") as handle:
-                with zipfile.ZipFile(handle, "w", compression=zipfile.ZIP_DEFLATED) as archive:
-                    for name, data in members.items():
-                        archive.writestr(name, data)
-                handle.flush()
-                os.fsync(handle.fileno())
-            os.replace(tmp, path)
-        except BaseException:
-            Path(tmp).unlink(missing_ok=True)
-            raise
-        return path
+
+        def write(stream) -> None:
+            with zipfile.ZipFile(stream, "w", compression=zipfile.ZIP_DEFLATED) as archive:
+                for name, data in members.items():
+                    archive.writestr(name, data)
+
+        return write_atomic(path, write)
 
     def _members(self) -> dict[str, bytes]:
         frames = len(self.header["frames"])

@@ -201,7 +201,7 @@ class PersistentObjectMemory:
 
     def bind(self, linked: dict[str, str | None]) -> None:
         """Set the linked objects, e.g. {"L1": "red", "L2": None} (None: bound to the world)."""
-        for role, name in linked.items():
+        for name in linked.values():
             if name is not None:
                 self._record(name)
         self.linked = dict(linked)

@@ -33,9 +33,9 @@ from __future__ import annotations
 import json
 import os
 import re
-import tempfile
 from pathlib import Path
 
+from tutelage.files import write_atomic
 from tutelage.learning.gmm import GaussianMixture
 from tutelage.learning.skill import LearnedSkill, SpaceModel
 
@@ -124,24 +124,8 @@ def skill_from_document(document: object) -> LearnedSkill:
 
 def save_skill(skill: LearnedSkill, path: str | os.PathLike) -> Path:
     """Write `skill` to `path` atomically (temporary file, fsync, rename); returns the path."""
-    path = Path(path)
     text = json.dumps(skill_document(skill), indent=1, allow_nan=False) + "\n"
-    descriptor, temporary = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(descriptor, "w", encoding="utf-8") as stream:
-            stream.write(text)
-            stream.flush()
-            os.fsync(stream.fileno())
-        os.replace(temporary, path)
-    except BaseException:
-        Path(temporary).unlink(missing_ok=True)
-        raise
-    directory = os.open(path.parent, os.O_RDONLY)
-    try:
-        os.fsync(directory)  # make the rename itself durable
-    finally:
-        os.close(directory)
-    return path
+    return write_atomic(path, lambda stream: stream.write(text.encode("utf-8")))
 
 
 def load_skill(path: str | os.PathLike) -> LearnedSkill:

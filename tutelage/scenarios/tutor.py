@@ -31,8 +31,8 @@ from tutelage.scenarios.gestures import (
     Release,
     Style,
     Tilted,
-    rotation as _rotation,
 )
+from tutelage.scenarios.gestures import rotation as _rotation
 from tutelage.scenarios.tutor_body import EffectorTargets, TutorBody
 from tutelage.scenarios.world import World
 

@@ -31,13 +31,14 @@ is checked before anything runs; an error names the file, the step and the field
 
 from __future__ import annotations
 
-import tomllib
 import types
 import typing
 from collections.abc import Callable
 from dataclasses import MISSING, dataclass, fields
 from pathlib import Path
 from typing import Any
+
+import tomllib
 
 from tutelage.scenarios.gestures import GESTURES, Gesture, Hide, PickAndPlace, Pour, RaiseHand, Show
 from tutelage.scenarios.scene import SceneDescription, attention_scene, scene_from_dict, stacking_scene

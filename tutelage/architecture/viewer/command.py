@@ -14,7 +14,8 @@ import signal
 import sys
 import time as wallclock
 
-from tutelage.architecture.viewer.scenarios import SCENARIOS, LiveRun
+from tutelage.architecture.scenario_runs import SCENARIOS
+from tutelage.architecture.viewer.scenarios import LiveRun
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -31,7 +32,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="no HDRI environment lighting (much faster in a browser without a GPU)")
     options = {name: option for scenario in SCENARIOS.values() for name, option in scenario.options.items()}
     for name, option in options.items():
-        parser.add_argument(f"--{name}", choices=option.choices, default=option.default, help=option.help)
+        choices = option.live_choices or option.choices
+        default = option.default if option.default in choices else choices[0]
+        parser.add_argument(f"--{name}", choices=choices, default=default, help=option.help)
 
 
 def main(args: argparse.Namespace) -> int:

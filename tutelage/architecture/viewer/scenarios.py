@@ -1,8 +1,5 @@
-"""What `tutelage view SCENARIO` runs live: the scenario registry and the paced live run.
-
-To add a scenario, add one `Scenario` to `SCENARIOS`: its command-line options
-(beyond `--seed`) and a runner that runs it to the end with the given observers on
-its session and returns its result (a JSON-ready dict with "success").
+"""What `tutelage view SCENARIO` runs live: a scenario of the registry
+(`tutelage.architecture.scenario_runs.SCENARIOS`), paced at real time.
 """
 
 from __future__ import annotations
@@ -10,70 +7,12 @@ from __future__ import annotations
 import threading
 import time as wallclock
 import traceback
-from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
+
+from tutelage.architecture.scenario_runs import Echo, Scenario
 
 if TYPE_CHECKING:
     from tutelage.architecture.viewer.recorder import RunRecorder
-
-Observer = Callable[[Any], None]
-Echo = Callable[[str], None] | None
-
-
-@dataclass(frozen=True)
-class Option:
-    """A scenario's command-line option `--NAME`: its choices and default."""
-
-    choices: tuple[str, ...]
-    default: str
-    help: str
-
-
-@dataclass(frozen=True)
-class Scenario:
-    """A scenario the viewer can run live.
-
-    run(options, observers, echo): run it to the end, `options` holding "seed" and
-    every option below, with `observers` called on its session after every control
-    period and progress lines passed to `echo`; returns the run's result.
-    """
-
-    name: str
-    help: str
-    run: Callable[[dict[str, Any], Sequence[Observer], Echo], dict[str, Any]]
-    options: dict[str, Option] = field(default_factory=dict)
-
-
-def _run_stacking(options: dict[str, Any], observers: Sequence[Observer], echo: Echo) -> dict[str, Any]:
-    from tutelage.architecture.stacking_run import run_scripted_stacking
-
-    return run_scripted_stacking(options["hands"], options["seed"], echo=echo, observers=observers)
-
-
-def _run_attention(options: dict[str, Any], observers: Sequence[Observer], echo: Echo) -> dict[str, Any]:
-    from tutelage.architecture.attention_run import attention_checks, attention_script, run_attention
-
-    seed = options["seed"]
-    record = run_attention(attention_script(seed), options["sensor"], seed, echo=echo, observers=list(observers))
-    checks = attention_checks(record)
-    return {**record, "checks": checks, "success": all(checks.values())}
-
-
-SCENARIOS: dict[str, Scenario] = {
-    "stacking": Scenario(
-        "stacking",
-        "the scripted stacking: red onto green (paper Fig. 8)",
-        _run_stacking,
-        {"hands": Option(("one", "both"), "one", "one-handed or bimanual (stacking)")},
-    ),
-    "attention": Scenario(
-        "attention",
-        "the tutor taps, shakes, hides, shows, points and raises hands; the robot attends",
-        _run_attention,
-        {"sensor": Option(("tracker", "camera"), "tracker", "how the robot sees (attention)")},
-    ),
-}
 
 
 class StopRun(Exception):
