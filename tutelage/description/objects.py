@@ -55,16 +55,22 @@ class Part:
         return quat_to_matrix(self.quat)
 
     def corners(self) -> np.ndarray:
-        """Points whose convex hull bounds the part, in the object frame, shape (n, 3)."""
+        """Points whose convex hull bounds the part, in the object frame, shape (n, 3).
+
+        Boxes give their 8 corners; round parts a 16-gon circumscribing each end circle
+        (or the sphere's equator and poles), so bounds taken from them are tight.
+        """
         if self.shape == "box":
             local = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)]) * self.size
-        elif self.shape == "sphere":
-            r = self.size[0]
-            local = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)]) * r
         else:
-            r, h = self.size
-            h_total = h + (r if self.shape == "capsule" else 0.0)
-            local = np.array([[sx * r, sy * r, sz * h_total] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)])
+            r = self.size[0]
+            angles = np.linspace(0.0, 2.0 * np.pi, 16, endpoint=False)
+            ring = np.column_stack([np.cos(angles), np.sin(angles)]) * (r / np.cos(np.pi / 16))
+            if self.shape == "sphere":
+                local = np.vstack([np.column_stack([ring, np.zeros(16)]), [[0.0, 0.0, r], [0.0, 0.0, -r]]])
+            else:
+                half = self.size[1] + (r if self.shape == "capsule" else 0.0)
+                local = np.vstack([np.column_stack([ring, np.full(16, z)]) for z in (-half, half)])
         return local @ self.rotation().T + np.asarray(self.pos)
 
 
