@@ -105,3 +105,36 @@ def test_the_gaze_follows_saliency_or_the_tutor_when_waiting(waiting, target):
     point = session.attention.gaze_point - camera[:3, 3]
     angle = np.degrees(np.arccos(point @ camera[:3, 2] / np.linalg.norm(point)))
     assert angle < 5.0, "the head has turned the camera to the gaze point"
+
+
+def _looking_away(session: Session, pan: float) -> None:
+    """Start with the head turned `pan` rad to the side (the controller's command too)."""
+    joint = session.pom.robot.joint_index("head_pan")
+    world = session.world
+    world.data.qpos[world.robot_servos.qpos[joint]] = pan
+    world.data.ctrl[world.robot_servos.ctrl[joint]] = pan
+    session.controller.q[joint] = pan
+    session.sense()
+
+
+@pytest.mark.parametrize("attend", [True, False])
+def test_the_head_camera_keeps_the_salient_objects_in_view(attend: bool):
+    """With the camera as the sensor, the gaze of eq. (2) brings L1 and L2 into the image and keeps them there."""
+    steps = [g.Wait(1.5), g.Tap("red"), g.Wait(1.0), g.Point("green", seconds=2.5), g.Wait(2.0)]
+    session = Session(builtin_humanoid(), attention_scene(3), echo=None, tutor=builtin_tutor(), gestures=steps,
+                      sensor="camera", seed=3)
+    _looking_away(session, 1.3)
+    if attend:
+        session.follow_attention()
+    camera = session.perception.objects
+    in_view, frames = 0, 0
+    while not session.tutor.done:
+        session.attention.waiting_for_tutor = session.world.time < 1.5
+        session.tick()
+        frame = camera.last_frame
+        if frame is None or frame.time != session.world.time or session.world.time < 3.0:
+            continue
+        frames += 1
+        in_view += all(name in frame.objects() for name in ("red", "green"))
+    assert frames > 30
+    assert (in_view / frames > 0.9) == attend
