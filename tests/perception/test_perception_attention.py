@@ -10,14 +10,22 @@ from tutelage.scenarios import gestures as g
 from tutelage.scenarios.scene import attention_scene, stacking_scene
 
 
-def _session(scene, steps, seed=0) -> Session:
-    session = Session(builtin_humanoid(), scene, echo=None, tutor=builtin_tutor(), gestures=steps, seed=seed)
+SENSORS = ["tracker", "camera"]
+
+
+def _session(scene, steps, seed=0, sensor="tracker") -> Session:
+    session = Session(builtin_humanoid(), scene, echo=None, tutor=builtin_tutor(), gestures=steps, seed=seed, sensor=sensor)
     session.follow_attention()
     return session
 
 
-def _play(session: Session, each=None) -> None:
+def _play(session: Session, each=None, greeting: float = 1.5) -> None:
+    """Play the script; the robot first looks at the tutor for `greeting` seconds (and so finds the tutor)."""
+    waiting = session.attention.waiting_for_tutor
+    session.attention.waiting_for_tutor = True
     while not session.tutor.done:
+        if session.world.time >= greeting and greeting >= 0:
+            session.attention.waiting_for_tutor, greeting = waiting, -1.0
         session.tick()
         if each is not None:
             each(session)
@@ -27,8 +35,9 @@ def _end(session: Session, kind: str) -> float:
     return next(r.end for r in session.tutor.timeline if r.gesture["gesture"] == kind)
 
 
-def test_a_tap_makes_red_L1_and_the_other_object_L2():
-    session = _session(stacking_scene(1), [g.Wait(1.0), g.Tap("red"), g.Wait(1.0)])
+@pytest.mark.parametrize("sensor", SENSORS)
+def test_a_tap_makes_red_L1_and_the_other_object_L2(sensor):
+    session = _session(stacking_scene(1), [g.Wait(1.5), g.Tap("red"), g.Wait(1.0)], sensor=sensor)
     _play(session)
     assert session.pom.linked == {"L1": "red", "L2": "green"}
     assert session.perception.saliency.values["red"] > session.perception.saliency.values["green"] + 0.1
@@ -36,10 +45,11 @@ def test_a_tap_makes_red_L1_and_the_other_object_L2():
     assert cues & {"tapped", "moved by the tutor"}, "the tap is what made red salient"
 
 
-def test_shaking_longer_takes_L1_and_hiding_and_showing_rebind():
-    steps = [g.Wait(1.0), g.Tap("red"), g.Wait(1.0), g.Shake("blue", seconds=3.0), g.Wait(1.0),
+@pytest.mark.parametrize("sensor", SENSORS)
+def test_shaking_longer_takes_L1_and_hiding_and_showing_rebind(sensor):
+    steps = [g.Wait(1.5), g.Tap("red"), g.Wait(1.0), g.Shake("blue", seconds=3.0), g.Wait(1.0),
              g.Hide("blue"), g.Wait(3.0), g.Show("blue", at=(0.48, 0.0)), g.Wait(2.0)]
-    session = _session(attention_scene(2), steps, seed=2)
+    session = _session(attention_scene(2), steps, seed=2, sensor=sensor)
     linked = []
     _play(session, lambda s: linked.append((s.world.time, dict(s.pom.linked), s.pom.unseen_for("blue"))))
 
@@ -56,14 +66,20 @@ def test_shaking_longer_takes_L1_and_hiding_and_showing_rebind():
     assert at(show.end + 1.0)["L1"] == "blue", "moved by the tutor, it becomes salient again"
 
 
-def test_postures_fire_once_per_raise_and_never_during_demonstrations():
-    steps = [g.Wait(1.0)]
+@pytest.mark.parametrize("sensor", SENSORS)
+def test_postures_fire_once_per_raise_and_never_during_demonstrations(sensor):
+    steps = [g.Wait(1.5)]
     for k in range(2):
         steps += [g.PickAndPlace("red", onto="green"), g.Wait(0.5), g.Move("red", to=(0.45, 0.2 - 0.04 * k))]
     steps += [g.RaiseHand("left"), g.Wait(1.0), g.LowerHands(), g.RaiseHand("right"), g.Wait(1.0), g.LowerHands(),
               g.RaiseHand("both"), g.Wait(1.0), g.LowerHands(), g.Wait(1.0)]
-    session = _session(stacking_scene(3), steps, seed=3)
-    _play(session)
+    session = _session(stacking_scene(3), steps, seed=3, sensor=sensor)
+    demonstrations = steps.index(steps[-10])  # the raises start after the demonstrations
+
+    def look(s):  # the robot waits for the tutor's answer once the demonstrations are over
+        s.attention.waiting_for_tutor = s.tutor.current is not None and s.tutor.current.index >= demonstrations
+
+    _play(session, look)
     events = session.postures
     assert [p for _, p in events] == ["left_hand_raised", "right_hand_raised", "both_hands_raised"]
     raises = [r for r in session.tutor.timeline if r.gesture["gesture"] in ("raise_hand", "wait")]

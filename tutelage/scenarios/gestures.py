@@ -321,6 +321,13 @@ def _head_for(view: TutorView, hand: np.ndarray) -> np.ndarray:
     return head + lean * direction + [0.0, 0.0, -0.35 * lean]
 
 
+def _outward(view: TutorView, side: str) -> np.ndarray:
+    """Horizontal unit vector from the tutor's middle out through its shoulder on `side`."""
+    out = view.shoulder(side) - view.base_position()
+    out[2] = 0.0
+    return out / np.linalg.norm(out)
+
+
 def _table_point(view: TutorView, xy: tuple[float, float]) -> np.ndarray:
     return np.array([xy[0], xy[1], view.table_height])
 
@@ -517,9 +524,12 @@ class RaiseHand(Gesture):
 
     def plan(self, view: TutorView, style: Style) -> list[Keyframe]:
         sides = HANDS if self.hand == "both" else (self.hand,)
-        hands = {side: view.shoulder(side) + np.array([0.0, 0.0, 0.58]) for side in sides}
         head, _ = view.rest()
-        return [Keyframe(style.time(1.0), head=head, hands=hands)]
+        # Out to the side first, then up: the hand stays clear of the tutor's own head.
+        outward = {side: _outward(view, side) for side in sides}
+        side_up = {side: view.shoulder(side) + 0.3 * outward[side] + [0.0, 0.0, 0.25] for side in sides}
+        above = {side: view.shoulder(side) + 0.08 * outward[side] + [0.0, 0.0, 0.58] for side in sides}
+        return [Keyframe(style.time(0.5), head=head, hands=side_up), Keyframe(style.time(0.6), hands=above)]
 
 
 @dataclass
