@@ -38,7 +38,7 @@ from tutelage.sequencing.scripted import MoveFeature  # noqa: E402
 
 def bimanual_state() -> tuple[Session, list[Goal]]:
     """Run the scripted bimanual stacking until red is lowered onto green; return the session and goals."""
-    session, sequence = prepare_scripted_stacking("both", seed=0, echo=None)
+    session, sequence, _ = prepare_scripted_stacking("both", seed=0, echo=None)
     sequence.start(session.ctx)
     while not (isinstance(sequence.steps[sequence.index], MoveFeature) and sequence.steps[sequence.index].index == 1):
         sequence.tick(session.ctx)

@@ -36,3 +36,26 @@ def test_cli_writes_the_json_result(tmp_path, capsys):
     out = capsys.readouterr().out
     assert "SUCCESS: stacking (scripted, one hand, seed 2)" in out
     assert not list(tmp_path.glob(".*.tmp")), "no temporary file is left behind"
+
+
+@pytest.mark.parametrize("hands, posture, sequence", [
+    ("one", "left_hand_raised", "start reach left hand to pre-grasp of red"),
+    ("both", "both_hands_raised", "start reach both"),
+])
+def test_the_tutor_asks_by_posture_and_the_robot_stacks_as_it_understood(hands, posture, sequence, tmp_path):
+    path = tmp_path / "stacking.run.npz"
+    code = main(["run", "stacking", "--hands", hands, "--tutor", "posture", "--seed", "4",
+                 "--result", str(tmp_path / "result.json"), "--record", str(path), "--quiet"])
+    result = json.loads((tmp_path / "result.json").read_text())
+    assert code == 0 and result["success"], result["failure"]
+    assert result["instruction"]["posture"] == posture and result["hands"] == hands
+    asked = next(k for k, line in enumerate(result["log"]) if "the tutor asks" in line)
+    started = next(k for k, line in enumerate(result["log"]) if sequence in line)
+    assert asked < started, "the robot starts stacking only once it has understood the tutor"
+
+    from tutelage.architecture.run_record import load_run
+
+    record = load_run(path)
+    assert record.times[0] < 0.1, "the record holds the instruction too, from the first control period"
+    assert {"tutor.head", "tutor.left_hand", "tutor.right_hand"} <= set(record.header["frames"])
+    assert [p for _, p in record.header["postures"]][:1] == [posture]

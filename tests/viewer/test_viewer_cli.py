@@ -17,7 +17,7 @@ def test_run_records_a_run_file(tmp_path, capsys):
     assert code == 0
     assert f"run recorded to {path}" in capsys.readouterr().out
     record = load_run(path)
-    assert record.header["scenario"] == "stacking" and record.header["options"] == {"hands": "one", "seed": 2}
+    assert record.header["scenario"] == "stacking" and record.header["options"] == {"hands": "one", "tutor": "none", "seed": 2}
     assert record.header["result"]["success"] is True and record.header["result"]["seed"] == 2
     assert 15 <= len(record) / record.duration <= 21, "about 20 samples per simulated second"
     assert not list(tmp_path.glob(".*.tmp"))
@@ -68,7 +68,7 @@ def test_view_live_records_what_ran_when_killed(tmp_path):
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
         assert process.stdout.readline().startswith("viewer: http://127.0.0.1:")
-        assert "start look at red" in process.stdout.readline()
+        assert "the tutor asks: left hand raised" in process.stdout.readline(), "live, the tutor asks for the stacking"
         time.sleep(1.0)
         process.send_signal(signal.SIGTERM)
         out, err = process.communicate(timeout=20)
@@ -79,5 +79,5 @@ def test_view_live_records_what_ran_when_killed(tmp_path):
             process.kill()
             process.wait()
     record = load_run(path)
-    assert record.header["result"] is None and record.header["options"] == {"seed": 0, "hands": "one"}
+    assert record.header["result"] is None and record.header["options"] == {"seed": 0, "hands": "one", "tutor": "posture"}
     assert 1.0 < record.duration < 15.0 and len(record) > 20

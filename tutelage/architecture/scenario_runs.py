@@ -50,7 +50,7 @@ class Scenario:
 def _run_stacking(options: dict[str, Any], observers: Sequence[Observer], echo: Echo) -> dict[str, Any]:
     from tutelage.architecture.stacking_run import run_scripted_stacking
 
-    return run_scripted_stacking(options["hands"], options["seed"], echo=echo, observers=observers)
+    return run_scripted_stacking(options["hands"], options["seed"], echo=echo, observers=observers, tutor=options["tutor"])
 
 
 def _stacking_summary(result: dict[str, Any]) -> str:
@@ -58,8 +58,9 @@ def _stacking_summary(result: dict[str, Any]) -> str:
     hands = "both hands" if result["hands"] == "both" else "one hand"
     verdict = "SUCCESS" if result["success"] else "FAILURE"
     failure = f" ({result['failure']})" if result["failure"] else ""
+    asked = f", asked by {result['instruction']['posture'].replace('_', ' ')}" if result["instruction"] else ""
     return (
-        f"{verdict}: stacking ({result['mode']}, {hands}, seed {result['seed']}): "
+        f"{verdict}: stacking ({result['mode']}, {hands}{asked}, seed {result['seed']}): "
         f"horizontal error {measured['horizontal_error'] * 100:.2f} cm, tilt {measured['tilt_deg']:.1f} deg, "
         f"gap {measured['vertical_gap'] * 1000:.1f} mm, sim {result['sim_time_s']:.1f} s in {result['wall_time_s']:.1f} s wall"
         + failure
@@ -90,7 +91,16 @@ SCENARIOS: dict[str, Scenario] = {
         "the scripted stacking: red onto green (paper Fig. 8)",
         _run_stacking,
         _stacking_summary,
-        {"hands": Option(("one", "both"), "one", "one-handed or bimanual (stacking)")},
+        {
+            "hands": Option(("one", "both"), "one", "one-handed or bimanual (stacking)"),
+            "tutor": Option(
+                ("none", "posture"),
+                "none",
+                "posture: a tutor asks for the stacking by raising the left (one) or both hands (stacking; "
+                "the default when watching it live)",
+                live_choices=("posture", "none"),
+            ),
+        },
     ),
     "attention": Scenario(
         "attention",

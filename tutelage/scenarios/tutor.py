@@ -140,7 +140,12 @@ class ScriptedTutor:
         return self.timeline[-1] if self.timeline and self.timeline[-1].end is None else None
 
     def step(self, time: float) -> None:
-        """Advance to `time` [s]: move along the current keyframe, start the next when due."""
+        """Advance to `time` [s]: move along the current keyframe, start the next when due.
+
+        Once the script is over the tutor stands still: its servos hold the last targets.
+        """
+        if self.done:
+            return
         while True:
             if not self._frames:
                 if not self._next_gesture(time):

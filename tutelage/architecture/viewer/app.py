@@ -52,8 +52,8 @@ class Viewer:
         self.host = host
         self.port = self.server.get_port()
         self.server.gui.configure_theme(control_width="large")
-        self.server.initial_camera.position = (0.55, -1.2, 1.5)
-        self.server.initial_camera.look_at = (0.5, 0.0, 0.8)
+        self.server.initial_camera.position = (0.72, -1.45, 1.55)
+        self.server.initial_camera.look_at = (0.68, 0.0, 0.88)
         self.server.scene.add_grid("/floor", width=4.0, height=4.0, cell_size=0.25, section_size=1.0)
         if not environment_map:
             self.server.scene.configure_environment_map(None)

@@ -33,7 +33,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     options = {name: option for scenario in SCENARIOS.values() for name, option in scenario.options.items()}
     for name, option in options.items():
         choices = option.live_choices or option.choices
-        default = option.default if option.default in choices else choices[0]
+        default = choices[0] if option.live_choices else option.default
         parser.add_argument(f"--{name}", choices=choices, default=default, help=option.help)
 
 
