@@ -1,6 +1,5 @@
 """Scene and object descriptions: seeded placements, catalogue objects, clear errors."""
 
-import mujoco
 import numpy as np
 import pytest
 
@@ -30,20 +29,22 @@ def test_containers_are_hollow_with_many_geoms():
             assert np.hypot(*part.pos[:2]) > 0.01
 
 
-def test_spheres_dropped_into_the_glass_stay_inside():
-    scene = place([glass("glass")], {"glass": Region((0.5, 0.5), (0.0, 0.0))}, seed=0)
+def test_grains_rest_inside_their_containers_and_are_counted_there():
+    regions = {"glass": Region((0.5, 0.5), (0.0, 0.0)), "bottle": Region((0.42, 0.42), (0.2, 0.2))}
+    scene = place([glass("glass"), bottle("bottle")], regions, seed=0, contents={"glass": 6, "bottle": 8})
     world = World(builtin_humanoid(), scene)
-    spec = world.spec
-    for i in range(6):
-        body = spec.worldbody.add_body(name=f"grain{i}", pos=[0.5 + 0.008 * (i % 3 - 1), 0.008 * (i // 3), 0.90 + 0.02 * i])
-        body.add_freejoint()
-        body.add_geom(type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[0.006, 0, 0], mass=0.002)
-    model = spec.compile()
-    data = mujoco.MjData(model)
-    mujoco.mj_step(model, data, nstep=1500)
-    for i in range(6):
-        p = data.body(f"grain{i}").xpos
-        assert np.hypot(p[0] - 0.5, p[1]) < 0.035 and scene.table.height < p[2] < scene.table.height + 0.1
+    for _ in range(200):
+        world.step()
+    assert world.grains_in("glass") == 6 and world.grains_in("bottle") == 8
+    assert np.all(world.grain_positions()[:, 2] > scene.table.height), "no grain fell through a wall or floor"
+
+
+def test_only_containers_hold_grains():
+    red = object_from_dict({"kind": "cylinder", "name": "red", "radius": 0.03, "height": 0.08, "rgba": [1, 0, 0, 1]}, "here")
+    with pytest.raises(ValueError, match="contents: 'red' is not a container"):
+        place([red], {"red": Region((0.5, 0.5), (0.0, 0.0))}, seed=0, contents={"red": 3})
+    with pytest.raises(ValueError, match="contents: 'glass' must hold a whole number of grains"):
+        place([glass("glass")], {"glass": Region((0.5, 0.5), (0.0, 0.0))}, seed=0, contents={"glass": -1})
 
 
 def test_object_from_dict_names_the_field():

@@ -6,7 +6,7 @@ import pytest
 from tutelage.description.robot import builtin_humanoid
 from tutelage.description.tutor import builtin_tutor
 from tutelage.scenarios import gestures as g
-from tutelage.scenarios.scene import attention_scene, stacking_scene
+from tutelage.scenarios.scene import attention_scene, pouring_scene, stacking_scene
 from tutelage.scenarios.tutor import ScriptedTutor
 from tutelage.scenarios.tutor_script import ScriptError, TutorScript, load_script, script_from_dict
 from tutelage.scenarios.world import World
@@ -125,3 +125,29 @@ def test_demonstrations_vary_with_the_seed_and_repeat_with_it():
     np.testing.assert_array_equal(a, b)
     n = min(len(a), len(c))
     assert len(a) != len(c) or np.abs(a[:n] - c[:n]).max() > 0.01
+
+
+@pytest.mark.parametrize("seed", [0, 1])
+def test_the_tutor_pours_over_the_glass_without_knocking_it_over(seed):
+    """Poured grains do not land in the glass yet (see the README's limits); the motion is checked."""
+    world = World(builtin_humanoid(), pouring_scene(seed), tutor=builtin_tutor())
+    home, glass = world.object_pose("bottle").position.copy(), world.object_pose("glass").position.copy()
+    tutor = ScriptedTutor(world, [g.Pour("bottle", into="glass")], seed)
+    tilted = []
+    while not tutor.done and world.time < 30:
+        tutor.step(world.time)
+        world.step()
+        rotation = world.object_pose("bottle").rotation
+        tilt = np.degrees(np.arccos(np.clip(rotation[2, 2], -1.0, 1.0)))
+        offset = world.feature_point("bottle", "top") - world.feature_point("glass", "top")
+        tilted.append((tilt, np.hypot(*offset[:2]), offset[2]))
+    tilt, across, above = max(tilted)
+    assert tilt > 100, "the bottle is tipped well past horizontal"
+    assert across < 0.05 and 0.0 < above < 0.08, "its mouth is over the glass's rim"
+    for _ in range(100):
+        world.step()
+    # Spilled grains may wedge under the glass's edge and tip it a little.
+    standing = world.object_pose("glass")
+    assert standing.rotation[2, 2] > np.cos(np.radians(20)) and np.hypot(*(standing.position - glass)[:2]) < 0.03, "the glass still stands"
+    bottle = world.object_pose("bottle")
+    assert bottle.rotation[2, 2] > np.cos(np.radians(5)) and np.hypot(*(bottle.position - home)[:2]) < 0.03

@@ -188,10 +188,12 @@ def ring(radius: float, z_lo: float, z_hi: float, thickness: float, segments: in
     """A closed wall of `segments` boxes around the z axis, from z_lo to z_hi.
 
     `radius` is the wall's mid radius at mid height. A non-zero `tilt` [rad] leans every
-    segment inwards by that angle (a cone, e.g. a bottle's shoulder).
+    segment inwards by that angle (a cone, e.g. a bottle's shoulder); the segments are
+    as wide as the cone's wide end needs, so that no gap opens there.
     """
     half_height = (z_hi - z_lo) / 2.0 / math.cos(tilt)
-    half_width = radius * math.tan(math.pi / segments) + thickness / 2.0
+    widest = radius + thickness / 2.0 + half_height * abs(math.sin(tilt))
+    half_width = widest * math.tan(math.pi / segments) + thickness / 2.0
     parts = []
     for i in range(segments):
         theta = 2.0 * math.pi * i / segments
@@ -303,7 +305,8 @@ def bottle(name: str = "bottle", radius: float = 0.033, rgba: tuple[float, ...] 
     slope = math.atan2(radius - neck_radius, shoulder_top - body_top)
     parts = (
         Part("cylinder", (radius, wall / 2.0), (0.0, 0.0, wall / 2.0)),
-        *ring(radius - wall / 2.0, wall, body_top, wall),
+        # The body's wall reaches a wall's thickness into the shoulder: no seam between them.
+        *ring(radius - wall / 2.0, wall, body_top + wall, wall),
         *ring((radius + neck_radius) / 2.0 - wall / 2.0, body_top, shoulder_top, wall, tilt=slope),
         *ring(neck_radius - wall / 2.0, shoulder_top, mouth, wall, segments=10),
     )

@@ -482,13 +482,17 @@ class Move(PickAndPlace):
 
 @dataclass
 class Pour(Gesture):
-    """Pour from container `object` into `into`: hold its top over the other's top, tilt, tilt back, put it back."""
+    """Pour from container `object` into `into`: hold its top over the other's top, tilt, tilt back, put it back.
+
+    The container's mouth stays a little above the other's rim and before its centre;
+    while it is still nearly upright it is lifted so that its body clears the rim.
+    """
 
     object: str
     into: str
     hand: str | None = None
     seconds: float = 2.0
-    tilt_deg: float = 115.0
+    tilt_deg: float = 135.0
     kind = "pour"
 
     def plan(self, view: TutorView, style: Style) -> list[Keyframe]:
@@ -499,19 +503,25 @@ class Pour(Gesture):
         toward = glass_top - home
         toward[2] = 0.0
         toward /= np.linalg.norm(toward)
-        mouth_goal = glass_top + [style.offset[0], style.offset[1], 0.05] - 0.02 * toward
+        mouth_goal = glass_top + [style.offset[0], style.offset[1], 0.035] - 0.025 * toward
         axis = np.cross([0.0, 0.0, 1.0], toward)
+
+        def held_at(angle: float) -> np.ndarray:
+            """The container's frame with its mouth over the rim, tilted by `angle`, its body clear of the rim."""
+            lift = max(0.0, float(mouth[2]) * math.cos(angle))
+            return mouth_goal + [0.0, 0.0, lift] - rotation(axis, angle) @ mouth
+
         frames = _reach_and_grasp(view, self.object, side, style)
-        frames += _carry(view, side, home, mouth_goal - mouth, style)
+        frames += _carry(view, side, home, held_at(0.0), style)
         steps = 6
+        tilt = math.radians(self.tilt_deg)
         for k in range(1, steps + 1):
-            angle = math.radians(self.tilt_deg) * k / steps
-            bottom = mouth_goal - rotation(axis, angle) @ mouth
-            frames.append(Keyframe(style.time(0.25), hands={side: bottom}, orientations={side: Tilted(tuple(axis), angle)}))
-        frames.append(Keyframe(self.seconds, hands={side: bottom}))
+            angle = tilt * k / steps
+            frames.append(Keyframe(style.time(0.25), hands={side: held_at(angle)}, orientations={side: Tilted(tuple(axis), angle)}))
+        frames.append(Keyframe(self.seconds, hands={side: held_at(tilt)}))
         upright = Tilted(tuple(axis), 0.0)
-        frames.append(Keyframe(style.time(1.0), hands={side: mouth_goal - mouth}, orientations={side: upright}))
-        frames += _carry(view, side, mouth_goal - mouth, home + [0.0, 0.0, 0.003], style)
+        frames.append(Keyframe(style.time(1.0), hands={side: held_at(0.0)}, orientations={side: upright}))
+        frames += _carry(view, side, held_at(0.0), home + [0.0, 0.0, 0.003], style)
         return frames + _let_go_and_rest(view, side, style)
 
 

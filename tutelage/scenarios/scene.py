@@ -8,12 +8,12 @@ so the same seed always gives the same scene.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 
-from tutelage.description.objects import ObjectDescription, box, cylinder, object_from_dict
+from tutelage.description.objects import ObjectDescription, bottle, box, cylinder, glass, object_from_dict
 
 
 @dataclass(frozen=True)
@@ -54,12 +54,22 @@ class SceneDescription:
         objects: the objects by name.
         placements: where each object (by name) stands at the start.
         seed: the seed the placements were drawn with.
+        contents: how many grains (small spheres, `GRAIN_RADIUS`) each container holds
+            at the start, by container name.
     """
 
     table: Table
     objects: dict[str, ObjectDescription]
     placements: dict[str, Placement]
     seed: int
+    contents: dict[str, int] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        for name, count in self.contents.items():
+            if not self.object(name).container:
+                raise ValueError(f"contents: {name!r} is not a container (only containers hold grains)")
+            if not isinstance(count, int) or count < 0:
+                raise ValueError(f"contents: {name!r} must hold a whole number of grains >= 0, got {count!r}")
 
     def object(self, name: str) -> ObjectDescription:
         try:
@@ -67,6 +77,11 @@ class SceneDescription:
         except KeyError:
             raise KeyError(f"scene has no object {name!r}; objects are {sorted(self.objects)}") from None
 
+
+GRAIN_RADIUS = 0.006
+"""Radius [m] of the grains poured from container to container (they pass a bottle's neck)."""
+GRAIN_MASS = 0.002
+"""Mass [kg] of one grain."""
 
 RED = (0.85, 0.1, 0.1, 1.0)
 GREEN = (0.1, 0.7, 0.2, 1.0)
@@ -81,8 +96,11 @@ def place(
     table: Table = Table(),
     min_gap: float = 0.05,
     tries: int = 200,
+    contents: dict[str, int] | None = None,
 ) -> SceneDescription:
     """Draw a placement for every object from its region, keeping them `min_gap` apart.
+
+    `contents`: the grains each container holds at the start (see `SceneDescription`).
 
     Raises:
         ValueError: if an object has no region, or no collision-free draw was found.
@@ -103,7 +121,7 @@ def place(
                 break
         else:
             raise ValueError(f"could not place {obj.name!r} in its region clear of the others (seed {seed})")
-    return SceneDescription(table, {o.name: o for o in objects}, placements, seed)
+    return SceneDescription(table, {o.name: o for o in objects}, placements, seed, dict(contents or {}))
 
 
 def _footprint(obj: ObjectDescription) -> float:
@@ -134,6 +152,15 @@ def attention_scene(seed: int) -> SceneDescription:
         "blue": Region(x=(0.44, 0.52), y=(-0.04, 0.04)),
     }
     return place([red, green, blue], regions, seed)
+
+
+def pouring_scene(seed: int, grains: int = 10) -> SceneDescription:
+    """A bottle holding `grains` grains on the robot's left and an empty glass on its right."""
+    regions = {
+        "bottle": Region(x=(0.40, 0.46), y=(0.10, 0.18)),
+        "glass": Region(x=(0.42, 0.48), y=(-0.16, -0.08)),
+    }
+    return place([bottle("bottle"), glass("glass")], regions, seed, contents={"bottle": grains})
 
 
 def scene_from_dict(data: dict[str, Any], seed: int, where: str) -> SceneDescription:

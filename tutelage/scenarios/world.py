@@ -20,7 +20,7 @@ import numpy as np
 from tutelage.description.objects import ObjectDescription
 from tutelage.description.robot import HandDescription, RobotDescription
 from tutelage.description.tutor import TutorDescription
-from tutelage.scenarios.scene import SceneDescription
+from tutelage.scenarios.scene import GRAIN_MASS, GRAIN_RADIUS, SceneDescription
 
 _GEOM_TYPES = {
     "box": mujoco.mjtGeom.mjGEOM_BOX,
@@ -259,6 +259,19 @@ class World:
                 return True
         return False
 
+    def grain_positions(self) -> np.ndarray:
+        """World positions of every grain of the scene, shape (n, 3)."""
+        names = [grain_name(c, i) for c, n in self.scene.contents.items() for i in range(n)]
+        return np.array([self.data.body(name).xpos for name in names]).reshape(-1, 3)
+
+    def grains_in(self, container: str) -> int:
+        """How many grains lie inside `container` (within its wall, between its floor and its top)."""
+        pose = self.object_pose(container)
+        obj = self.scene.object(container)
+        local = (self.grain_positions() - pose.position) @ pose.rotation
+        inside = (np.hypot(local[:, 0], local[:, 1]) < obj.proxy.size[0]) & (local[:, 2] > 0.0)
+        return int(np.count_nonzero(inside & (local[:, 2] < obj.feature_point("top")[2])))
+
     def render(self, camera: str, width: int = 320, height: int = 240) -> tuple[np.ndarray, np.ndarray]:
         """Render a camera of the world: colour (height, width, 3) uint8 and depth (height, width) [m].
 
@@ -419,6 +432,9 @@ def _compose(
     for name, obj in scene.objects.items():
         placement = scene.placements[name]
         _add_object(world, obj, (placement.x, placement.y, table.height), placement.yaw)
+    for name, count in scene.contents.items():
+        placement = scene.placements[name]
+        _add_grains(world, name, count, (placement.x, placement.y, table.height))
     hands = {side: hand.body for side, hand in robot.hands.items()}
     if tutor is not None:
         base = tutor.base_pose()
@@ -443,6 +459,23 @@ def _quat(rotation: np.ndarray) -> np.ndarray:
     quat = np.zeros(4)
     mujoco.mju_mat2Quat(quat, np.ascontiguousarray(rotation).ravel())
     return quat
+
+
+def _add_grains(world: mujoco.MjsBody, container: str, count: int, base: tuple[float, float, float]) -> None:
+    """`count` grains in a loose column on the axis of `container`, whose floor is at `base`; they settle inside."""
+    for i in range(count):
+        ring = (i % 3) * 2.0 * math.pi / 3.0
+        offset = 0.4 * GRAIN_RADIUS
+        position = [base[0] + offset * math.cos(ring), base[1] + offset * math.sin(ring), base[2] + 0.012 + 2.1 * GRAIN_RADIUS * i]
+        body = world.add_body(name=grain_name(container, i), pos=position)
+        body.add_freejoint()
+        body.add_geom(type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[GRAIN_RADIUS, 0, 0], mass=GRAIN_MASS,
+                      rgba=[0.95, 0.75, 0.2, 1.0], friction=[0.3, 0.005, 0.0001])
+
+
+def grain_name(container: str, index: int) -> str:
+    """The simulator's body name of a container's grain."""
+    return f"grain.{container}.{index}"
 
 
 def _add_object(world: mujoco.MjsBody, obj: ObjectDescription, position: tuple[float, float, float], yaw: float) -> None:
