@@ -128,8 +128,7 @@ def test_demonstrations_vary_with_the_seed_and_repeat_with_it():
 
 
 @pytest.mark.parametrize("seed", [0, 1])
-def test_the_tutor_pours_over_the_glass_without_knocking_it_over(seed):
-    """Poured grains do not land in the glass yet (see the README's limits); the motion is checked."""
+def test_the_tutor_pours_grains_from_the_bottle_into_the_glass(seed):
     world = World(builtin_humanoid(), pouring_scene(seed), tutor=builtin_tutor())
     home, glass = world.object_pose("bottle").position.copy(), world.object_pose("glass").position.copy()
     tutor = ScriptedTutor(world, [g.Pour("bottle", into="glass")], seed)
@@ -151,3 +150,4 @@ def test_the_tutor_pours_over_the_glass_without_knocking_it_over(seed):
     assert standing.rotation[2, 2] > np.cos(np.radians(20)) and np.hypot(*(standing.position - glass)[:2]) < 0.03, "the glass still stands"
     bottle = world.object_pose("bottle")
     assert bottle.rotation[2, 2] > np.cos(np.radians(5)) and np.hypot(*(bottle.position - home)[:2]) < 0.03
+    assert world.grains_in("bottle") == 0 and world.grains_in("glass") >= 5, "most grains are in the glass"

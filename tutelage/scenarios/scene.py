@@ -78,8 +78,8 @@ class SceneDescription:
             raise KeyError(f"scene has no object {name!r}; objects are {sorted(self.objects)}") from None
 
 
-GRAIN_RADIUS = 0.006
-"""Radius [m] of the grains poured from container to container (they pass a bottle's neck)."""
+GRAIN_RADIUS = 0.004
+"""Radius [m] of the grains poured from container to container (several pass a bottle's neck at once)."""
 GRAIN_MASS = 0.002
 """Mass [kg] of one grain."""
 

@@ -469,8 +469,10 @@ def _add_grains(world: mujoco.MjsBody, container: str, count: int, base: tuple[f
         position = [base[0] + offset * math.cos(ring), base[1] + offset * math.sin(ring), base[2] + 0.012 + 2.1 * GRAIN_RADIUS * i]
         body = world.add_body(name=grain_name(container, i), pos=position)
         body.add_freejoint()
+        # Stiff contacts (time constant 2 physics steps): with the default soft ones a falling
+        # grain sinks through a container's 4 mm floor.
         body.add_geom(type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[GRAIN_RADIUS, 0, 0], mass=GRAIN_MASS,
-                      rgba=[0.95, 0.75, 0.2, 1.0], friction=[0.3, 0.005, 0.0001])
+                      rgba=[0.95, 0.75, 0.2, 1.0], friction=[0.3, 0.005, 0.0001], solref=[0.004, 1.0])
 
 
 def grain_name(container: str, index: int) -> str:
