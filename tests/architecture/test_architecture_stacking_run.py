@@ -5,6 +5,7 @@ import json
 import pytest
 
 from tutelage.architecture.cli import main
+from tutelage.architecture.run_record import load_run
 from tutelage.architecture.stacking_run import run_scripted_stacking
 
 
@@ -52,9 +53,6 @@ def test_the_tutor_asks_by_posture_and_the_robot_stacks_as_it_understood(hands, 
     asked = next(k for k, line in enumerate(result["log"]) if "the tutor asks" in line)
     started = next(k for k, line in enumerate(result["log"]) if sequence in line)
     assert asked < started, "the robot starts stacking only once it has understood the tutor"
-
-    from tutelage.architecture.run_record import load_run
-
     record = load_run(path)
     assert record.times[0] < 0.1, "the record holds the instruction too, from the first control period"
     assert {"tutor.head", "tutor.left_hand", "tutor.right_hand"} <= set(record.header["frames"])

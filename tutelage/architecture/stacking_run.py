@@ -84,13 +84,13 @@ def wait_for_instruction(session: Session, max_time: float = 10.0) -> dict[str, 
     session.follow_attention()
     session.attention.waiting_for_tutor = True
 
-    def instructed() -> bool:
-        return any(p in SEQUENCES for _, p in session.postures)
+    def instruction() -> tuple[float, str] | None:
+        return next(((t, p) for t, p in session.postures if p in SEQUENCES), None)
 
-    if not session.run_until(instructed, max_time=max_time):
+    if not session.run_until(lambda: instruction() is not None, max_time=max_time):
         raise RuntimeError(f"the tutor gave no instruction within {max_time:.0f} s (postures seen: {session.postures})")
     session.attention.waiting_for_tutor = False
-    time, posture = next((t, p) for t, p in session.postures if p in SEQUENCES)
+    time, posture = instruction()
     session.ctx.log.append(f"[{time:6.2f} s] the tutor asks: {posture.replace('_', ' ')} -> the {STACKINGS[SEQUENCES[posture]]} stacking")
     return {"posture": posture, "t": round(time, 3)}
 

@@ -129,6 +129,7 @@ class World:
         self.joint_names = self.robot_servos.joint_names
         self.tutor_servos = ServoGroup.of_root(m, _root_body(tutor.mjcf_path), tutor.world_prefix) if tutor else None
         self._body = {name: m.body(name).id for name in scene.objects}
+        self._grains = [m.body(grain_name(c, i)).id for c, n in scene.contents.items() for i in range(n)]
         self._held: dict[str, str | None] = {side: None for side in robot.hands}
         if tutor is not None:
             self._held.update({_tutor_key(side): None for side in tutor.arms})
@@ -261,8 +262,7 @@ class World:
 
     def grain_positions(self) -> np.ndarray:
         """World positions of every grain of the scene, shape (n, 3)."""
-        names = [grain_name(c, i) for c, n in self.scene.contents.items() for i in range(n)]
-        return np.array([self.data.body(name).xpos for name in names]).reshape(-1, 3)
+        return self.data.xpos[self._grains].reshape(-1, 3).copy()
 
     def grains_in(self, container: str) -> int:
         """How many grains lie inside `container` (within its wall, between its floor and its top)."""

@@ -81,7 +81,7 @@ def main(args: argparse.Namespace) -> int:
             if live is not None and live.done and not saved:
                 _report(live, args.record)
                 saved = True
-    except KeyboardInterrupt:
+    except KeyboardInterrupt:  # Ctrl-C (or SIGTERM, see _interrupt) is how serving ends
         pass
     finally:
         if live is not None:

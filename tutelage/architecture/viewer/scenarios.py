@@ -68,7 +68,7 @@ class LiveRun:
         try:
             self.result = self.scenario.run(self.options, [self.recorder, self._pace], self.echo)
             self.recorder.finish(self.result)
-        except StopRun:
+        except StopRun:  # the viewer stopped the run: not an error, the record keeps what ran
             pass
         except Exception as error:  # reported, and the viewer keeps showing what was recorded
             self.error = error
