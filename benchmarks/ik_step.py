@@ -31,8 +31,8 @@ import numpy as np  # noqa: E402
 
 from tutelage.architecture.session import Session  # noqa: E402
 from tutelage.architecture.stacking_run import prepare_scripted_stacking  # noqa: E402
-from tutelage.control.ik import Goal  # noqa: E402
-from tutelage.memory.kinematic_tree import inverse  # noqa: E402
+from tutelage.kinematics.ik import Goal  # noqa: E402
+from tutelage.kinematics.tree import inverse  # noqa: E402
 from tutelage.sequencing.scripted import MoveFeature  # noqa: E402
 
 

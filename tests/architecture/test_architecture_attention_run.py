@@ -5,7 +5,7 @@ import json
 import pytest
 
 from tutelage.architecture.attention_run import attention_script, run_attention_scenario
-from tutelage.architecture.cli import main
+from tutelage.cli import main
 
 
 @pytest.mark.slow

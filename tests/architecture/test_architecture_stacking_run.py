@@ -4,8 +4,8 @@ import json
 
 import pytest
 
-from tutelage.architecture.cli import main
-from tutelage.architecture.run_record import load_run
+from tutelage.cli import main
+from tutelage.viewer.run_record import load_run
 from tutelage.architecture.stacking_run import run_scripted_stacking
 
 

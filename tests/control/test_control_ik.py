@@ -7,8 +7,8 @@ from tutelage.architecture.session import table_element
 from tutelage.control.attractor import Attractor
 from tutelage.control.collision import CollisionAvoidance
 from tutelage.control.controller import TaskController
-from tutelage.control.ik import Goal, NullSpaceIK
-from tutelage.control.tasks import Position, Posture
+from tutelage.kinematics.ik import Goal, NullSpaceIK
+from tutelage.kinematics.tasks import Position, Posture
 from tutelage.description.robot import builtin_humanoid
 from tutelage.memory.pom import PersistentObjectMemory
 from tutelage.scenarios.scene import stacking_scene

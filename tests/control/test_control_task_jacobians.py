@@ -7,9 +7,9 @@ hand), so that both bodies move and the w x r term of eq. (12) matters.
 import numpy as np
 import pytest
 
-from tutelage.control.tasks import Gaze, Inclination, Orientation, Polar, Position, Posture
+from tutelage.kinematics.tasks import Gaze, Inclination, Orientation, Polar, Position, Posture
 from tutelage.description.robot import builtin_humanoid
-from tutelage.memory.kinematic_tree import WORLD, KinematicTree, RobotKinematics
+from tutelage.kinematics.tree import WORLD, KinematicTree, RobotKinematics
 
 
 def _offset(x: float, y: float, z: float, yaw: float = 0.3) -> np.ndarray:

@@ -3,9 +3,9 @@
 import numpy as np
 import pytest
 
-from tutelage.control.tasks import Position
+from tutelage.kinematics.tasks import Position
 from tutelage.description.robot import builtin_humanoid
-from tutelage.memory.kinematic_tree import WORLD
+from tutelage.kinematics.tree import WORLD
 from tutelage.memory.pom import PersistentObjectMemory, confidence
 from tutelage.scenarios.scene import stacking_scene
 

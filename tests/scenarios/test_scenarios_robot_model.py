@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from tutelage.description.robot import builtin_humanoid
-from tutelage.memory.kinematic_tree import RobotKinematics
+from tutelage.kinematics.tree import RobotKinematics
 from tutelage.scenarios.scene import stacking_scene
 from tutelage.scenarios.world import World
 

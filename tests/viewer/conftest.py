@@ -13,8 +13,8 @@ import pytest
 
 from tutelage.architecture.attention_run import attention_script, run_attention
 from tutelage.architecture.stacking_run import run_scripted_stacking
-from tutelage.architecture.viewer.recorder import RunRecorder
-from tutelage.architecture.viewer.scenarios import StopRun
+from tutelage.viewer.recorder import RunRecorder
+from tutelage.viewer.scenarios import StopRun
 
 CAMERA_SHAPE = (240, 320, 3)
 ATTENTION_UNTIL = 9.0

@@ -5,8 +5,8 @@ import socket
 import numpy as np
 import pytest
 
-from tutelage.architecture.viewer.app import Viewer
-from tutelage.architecture.viewer.learning import load_skill_source
+from tutelage.viewer.app import Viewer
+from tutelage.viewer.learning import load_skill_source
 
 
 @pytest.fixture
@@ -84,7 +84,7 @@ def test_a_taken_port_is_reported():
         taken.bind(("127.0.0.1", 0))
         taken.listen()
         port = taken.getsockname()[1]
-        from tutelage.architecture.run_record import RunRecord
+        from tutelage.viewer.run_record import RunRecord
 
         viewer = Viewer(RunRecord("empty", {}, 20.0), port=port)
         try:

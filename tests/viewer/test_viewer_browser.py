@@ -25,10 +25,10 @@ import pytest
 from websockets.sync.client import connect
 
 from tutelage.architecture.scenario_runs import SCENARIOS, Scenario
-from tutelage.architecture.viewer.app import Viewer
-from tutelage.architecture.viewer.learning import load_skill_source
-from tutelage.architecture.viewer.recorder import RunRecorder
-from tutelage.architecture.viewer.scenarios import LiveRun
+from tutelage.viewer.app import Viewer
+from tutelage.viewer.learning import load_skill_source
+from tutelage.viewer.recorder import RunRecorder
+from tutelage.viewer.scenarios import LiveRun
 
 CHROMIUM = shutil.which("chromium")
 pytestmark = [

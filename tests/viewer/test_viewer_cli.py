@@ -7,8 +7,8 @@ import sys
 import time
 import urllib.request
 
-from tutelage.architecture.cli import main
-from tutelage.architecture.run_record import load_run
+from tutelage.cli import main
+from tutelage.viewer.run_record import load_run
 
 
 def test_run_records_a_run_file(tmp_path, capsys):
@@ -41,7 +41,7 @@ def test_view_replay_serves_on_the_next_port_and_stops_on_ctrl_c(tmp_path, stack
         taken.listen()
         port = taken.getsockname()[1]
         process = subprocess.Popen(
-            [sys.executable, "-m", "tutelage.architecture.cli", "view", "--replay", str(path), "--port", str(port)],
+            [sys.executable, "-m", "tutelage.cli", "view", "--replay", str(path), "--port", str(port)],
             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
         try:
             first = process.stdout.readline()
@@ -63,7 +63,7 @@ def test_view_replay_serves_on_the_next_port_and_stops_on_ctrl_c(tmp_path, stack
 def test_view_live_records_what_ran_when_killed(tmp_path):
     path = tmp_path / "live.run.npz"
     process = subprocess.Popen(
-        [sys.executable, "-m", "tutelage.architecture.cli", "view", "stacking", "--speed", "4", "--port", "0",
+        [sys.executable, "-m", "tutelage.cli", "view", "stacking", "--speed", "4", "--port", "0",
          "--record", str(path)],
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from tutelage.architecture.viewer.learning import PoolPanel, correlations, load_skill_source
+from tutelage.viewer.learning import PoolPanel, correlations, load_skill_source
 from tutelage.learning.segmentation import SegmentationParams, threshold_segments
 from tutelage.memory.skill_memory import SkillFileError, save_skill
 

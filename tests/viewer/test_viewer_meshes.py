@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from tutelage.architecture.viewer.meshes import ellipsoid_mesh, part_mesh, parts_mesh, tube_mesh
+from tutelage.viewer.meshes import ellipsoid_mesh, part_mesh, parts_mesh, tube_mesh
 from tutelage.description.objects import Part, glass
 
 

@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-from tutelage.architecture.run_record import RunRecord
-from tutelage.architecture.viewer.player import Player
+from tutelage.viewer.run_record import RunRecord
+from tutelage.viewer.player import Player
 
 
 def _record(count: int = 11) -> RunRecord:

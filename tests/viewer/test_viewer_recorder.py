@@ -3,7 +3,7 @@
 import numpy as np
 import pinocchio as pin
 
-from tutelage.architecture.viewer.recorder import gaze_target, link_shapes
+from tutelage.viewer.recorder import gaze_target, link_shapes
 from tutelage.description.robot import builtin_humanoid
 from tutelage.memory.pom import PersistentObjectMemory
 

@@ -6,7 +6,7 @@ import zipfile
 import numpy as np
 import pytest
 
-from tutelage.architecture.run_record import RunFileError, RunRecord, load_run, pose_matrix, pose_vectors
+from tutelage.viewer.run_record import RunFileError, RunRecord, load_run, pose_matrix, pose_vectors
 
 
 def _equal(a: RunRecord, b: RunRecord) -> None:
@@ -61,7 +61,7 @@ def test_failed_save_keeps_the_old_file(tmp_path, stacking_record, monkeypatch):
     def fail(*args, **kwargs):
         raise OSError("disk full")
 
-    monkeypatch.setattr("tutelage.architecture.run_record.os.replace", fail)
+    monkeypatch.setattr("tutelage.viewer.run_record.os.replace", fail)
     with pytest.raises(OSError, match="disk full"):
         stacking_record.save(path)
     assert path.read_bytes() == before

@@ -20,12 +20,12 @@ import numpy as np
 
 from tutelage.control.collision import CollisionAvoidance
 from tutelage.control.controller import TaskController
-from tutelage.control.ik import NullSpaceIK
-from tutelage.control.tasks import Gaze
+from tutelage.kinematics.ik import NullSpaceIK
+from tutelage.kinematics.tasks import Gaze
 from tutelage.description.objects import Part
 from tutelage.description.robot import RobotDescription
 from tutelage.description.tutor import TutorDescription
-from tutelage.memory.kinematic_tree import WORLD
+from tutelage.kinematics.tree import WORLD
 from tutelage.memory.pom import PersistentObjectMemory, StaticElement
 from tutelage.memory.short_term import ShortTermMemory
 from tutelage.perception.attention import Attention

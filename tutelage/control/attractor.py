@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from tutelage.control.tasks import Task
+from tutelage.kinematics.tasks import Task
 
 
 class Attractor:

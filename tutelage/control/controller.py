@@ -12,8 +12,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from tutelage.control.attractor import Attractor
-from tutelage.control.ik import Goal, NullSpaceIK, StepReport
-from tutelage.control.tasks import Task
+from tutelage.kinematics.ik import Goal, NullSpaceIK, StepReport
+from tutelage.kinematics.tasks import Task
 
 
 @dataclass

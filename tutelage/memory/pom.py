@@ -26,7 +26,7 @@ import numpy as np
 from tutelage.description.objects import FEATURE_POINTS, ObjectDescription, Part
 from tutelage.description.robot import RobotDescription
 from tutelage.memory.filters import MedianLowPass
-from tutelage.memory.kinematic_tree import WORLD, KinematicTree, RobotKinematics
+from tutelage.kinematics.tree import WORLD, KinematicTree, RobotKinematics
 
 REAPPEARANCE_GAP = 1.0
 """An object unseen for longer than this [s] restarts its filter where it is seen again."""

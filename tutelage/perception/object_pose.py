@@ -24,7 +24,7 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 
-from tutelage.memory.kinematic_tree import skew
+from tutelage.kinematics.tree import skew
 from tutelage.perception.camera_geometry import PinholeIntrinsics, inverse_transform_points, transform_points
 from tutelage.perception.object_shape import ObjectShape, rotation_z
 

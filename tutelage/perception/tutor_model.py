@@ -20,10 +20,10 @@ import math
 
 import numpy as np
 
-from tutelage.control.ik import Goal, NullSpaceIK
-from tutelage.control.tasks import Position, Posture
+from tutelage.kinematics.ik import Goal, NullSpaceIK
+from tutelage.kinematics.tasks import Position, Posture
 from tutelage.description.tutor import TutorDescription
-from tutelage.memory.kinematic_tree import WORLD, KinematicTree, RobotKinematics, inverse
+from tutelage.kinematics.tree import WORLD, KinematicTree, RobotKinematics, inverse
 from tutelage.memory.pom import PersistentObjectMemory, TutorState
 
 PART_FRAMES = {"head": "head", "left_hand": "left", "right_hand": "right"}

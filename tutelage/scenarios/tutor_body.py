@@ -17,9 +17,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from tutelage.control.ik import Goal, NullSpaceIK
-from tutelage.control.tasks import Inclination, Orientation, Polar, Position, Posture
-from tutelage.memory.kinematic_tree import WORLD, KinematicTree, RobotKinematics, inverse
+from tutelage.kinematics.ik import Goal, NullSpaceIK
+from tutelage.kinematics.tasks import Inclination, Orientation, Polar, Position, Posture
+from tutelage.kinematics.tree import WORLD, KinematicTree, RobotKinematics, inverse
 from tutelage.scenarios.world import World
 
 

@@ -18,7 +18,7 @@ import numpy as np
 
 from tutelage.control.collision import CollisionAvoidance
 from tutelage.control.controller import TaskController
-from tutelage.control.tasks import Task
+from tutelage.kinematics.tasks import Task
 from tutelage.memory.pom import PersistentObjectMemory
 
 

@@ -12,8 +12,8 @@ import math
 
 import numpy as np
 
-from tutelage.control.tasks import Gaze, Inclination, Orientation, Polar, Position, Posture
-from tutelage.memory.kinematic_tree import WORLD, cross, inverse
+from tutelage.kinematics.tasks import Gaze, Inclination, Orientation, Polar, Position, Posture
+from tutelage.kinematics.tree import WORLD, cross, inverse
 from tutelage.memory.pom import PersistentObjectMemory, feature_frame
 from tutelage.sequencing.primitive import AttractorPrimitive, Primitive, RobotContext, Status, TaskGoal
 

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from tutelage.memory.kinematic_tree import WORLD
+from tutelage.kinematics.tree import WORLD
 from tutelage.memory.pom import PersistentObjectMemory
 from tutelage.sequencing.primitive import Parallel, Primitive, Sequence
 from tutelage.sequencing.scripted import (

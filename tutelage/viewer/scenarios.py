@@ -12,7 +12,7 @@ from typing import TYPE_CHECKING, Any
 from tutelage.architecture.scenario_runs import Echo, Scenario
 
 if TYPE_CHECKING:
-    from tutelage.architecture.viewer.recorder import RunRecorder
+    from tutelage.viewer.recorder import RunRecorder
 
 
 class StopRun(Exception):

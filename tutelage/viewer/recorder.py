@@ -30,7 +30,7 @@ import numpy as np
 import pinocchio as pin
 from scipy.spatial.transform import Rotation
 
-from tutelage.architecture.run_record import RecordedFrame, RunRecord
+from tutelage.viewer.run_record import RecordedFrame, RunRecord
 from tutelage.description.objects import ObjectDescription, Part
 from tutelage.description.robot import RobotDescription
 

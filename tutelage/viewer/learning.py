@@ -20,10 +20,10 @@ from typing import Any
 import numpy as np
 import viser
 
-from tutelage.architecture.run_record import RunRecord, Sample, pose_matrix
-from tutelage.architecture.viewer.meshes import ellipsoid_mesh, tube_mesh
-from tutelage.architecture.viewer.panels import HtmlPanel, Panel, View, bars_html
-from tutelage.architecture.viewer.recorder import object_from_document
+from tutelage.viewer.run_record import RunRecord, Sample, pose_matrix
+from tutelage.viewer.meshes import ellipsoid_mesh, tube_mesh
+from tutelage.viewer.panels import HtmlPanel, Panel, View, bars_html
+from tutelage.viewer.recorder import object_from_document
 from tutelage.description.objects import Part
 from tutelage.learning import BodyTrack, LearnedSkill, SegmentationParams, learn_skill
 from tutelage.learning.segmentation import hand_object_correlation, threshold_segments

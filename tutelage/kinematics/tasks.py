@@ -15,7 +15,7 @@ from abc import ABC, abstractmethod
 
 import numpy as np
 
-from tutelage.memory.kinematic_tree import WORLD, KinematicTree, cross, skew
+from tutelage.kinematics.tree import WORLD, KinematicTree, cross, skew
 
 _AXES = {"x": 0, "y": 1, "z": 2}
 

@@ -18,8 +18,8 @@ import cv2
 import numpy as np
 import viser
 
-from tutelage.architecture.run_record import RecordedFrame, RunRecord, Sample
-from tutelage.architecture.viewer.scene import linked_roles, rgb255
+from tutelage.viewer.run_record import RecordedFrame, RunRecord, Sample
+from tutelage.viewer.scene import linked_roles, rgb255
 
 
 @dataclass(frozen=True)

@@ -15,7 +15,7 @@ import sys
 import time as wallclock
 
 from tutelage.architecture.scenario_runs import SCENARIOS
-from tutelage.architecture.viewer.scenarios import LiveRun
+from tutelage.viewer.scenarios import LiveRun
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -41,9 +41,9 @@ def main(args: argparse.Namespace) -> int:
     """Serve the viewer until Ctrl-C; returns the exit status (2 for bad input)."""
     import numpy as np
 
-    from tutelage.architecture.run_record import RunFileError, RunRecord, load_run
-    from tutelage.architecture.viewer.learning import load_skill_source
-    from tutelage.architecture.viewer.recorder import RunRecorder
+    from tutelage.viewer.run_record import RunFileError, RunRecord, load_run
+    from tutelage.viewer.learning import load_skill_source
+    from tutelage.viewer.recorder import RunRecorder
 
     if args.scenario is not None and args.replay is not None:
         print("error: give either a SCENARIO or --replay RUNFILE, not both", file=sys.stderr)
@@ -67,7 +67,7 @@ def main(args: argparse.Namespace) -> int:
     elif record is None:
         record = RunRecord("skill", {"source": args.skill}, rate_hz=1.0)
         record.add_sample(0.0, [], np.zeros((0, 4, 4)), {})
-    from tutelage.architecture.viewer.app import Viewer
+    from tutelage.viewer.app import Viewer
 
     viewer = Viewer(record, live=live is not None, port=args.port, skill=skill, environment_map=not args.plain_lighting)
     print(viewer.address_message(), flush=True)

@@ -13,7 +13,7 @@ import threading
 
 import viser
 
-from tutelage.architecture.run_record import RunRecord
+from tutelage.viewer.run_record import RunRecord
 
 SPEEDS = ("0.25", "0.5", "1", "2", "4")
 

@@ -14,13 +14,13 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Protocol
 
 import numpy as np
 from scipy.linalg.lapack import dposv
 
-from tutelage.control.collision import CollisionAvoidance
-from tutelage.control.tasks import Task
-from tutelage.memory.kinematic_tree import KinematicTree
+from tutelage.kinematics.tasks import Task
+from tutelage.kinematics.tree import KinematicTree
 
 
 @dataclass
@@ -53,6 +53,13 @@ class StepReport:
     errors: dict[str, float]
     speed_scale: float
     closest: float
+
+
+class NullSpaceCost(Protocol):
+    """A secondary cost H(q) whose gradient the IK follows in the task null space."""
+
+    def gradient(self) -> tuple[np.ndarray, float]:
+        """dH/dq at the tree's current configuration, shape (nv,), and the closest distance [m]."""
 
 
 class JointLimitPenalty:
@@ -97,7 +104,7 @@ class NullSpaceIK:
         damping: float = 1e-3,
         joint_limit_gain: float = 0.5,
         collision_gain: float = 0.2,
-        collision: CollisionAvoidance | None = None,
+        collision: NullSpaceCost | None = None,
     ) -> None:
         nv = tree.robot.nv
         self.tree = tree

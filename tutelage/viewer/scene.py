@@ -22,10 +22,10 @@ from typing import Any
 import numpy as np
 import viser
 
-from tutelage.architecture.run_record import RunRecord, Sample
+from tutelage.viewer.run_record import RunRecord, Sample
 from tutelage.architecture.session import GAZE_NODE
-from tutelage.architecture.viewer.meshes import parts_mesh
-from tutelage.architecture.viewer.recorder import part_from_document
+from tutelage.viewer.meshes import parts_mesh
+from tutelage.viewer.recorder import part_from_document
 
 SKIN = (222, 173, 140)
 GAZE = (200, 40, 200)

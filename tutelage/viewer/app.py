@@ -17,11 +17,11 @@ import traceback
 
 import viser
 
-from tutelage.architecture.run_record import RunRecord
-from tutelage.architecture.viewer.learning import PoolPanel, SegmentationPanel, SkillPainter
-from tutelage.architecture.viewer.panels import PanelHost, View, standard_panels
-from tutelage.architecture.viewer.player import PlaybackControls, Player
-from tutelage.architecture.viewer.scene import ScenePainter
+from tutelage.viewer.run_record import RunRecord
+from tutelage.viewer.learning import PoolPanel, SegmentationPanel, SkillPainter
+from tutelage.viewer.panels import PanelHost, View, standard_panels
+from tutelage.viewer.player import PlaybackControls, Player
+from tutelage.viewer.scene import ScenePainter
 from tutelage.learning import LearnedSkill
 
 
