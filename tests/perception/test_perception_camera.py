@@ -1,7 +1,10 @@
-"""The head camera in the world: object poses within 2 cm, ego-motion compensation, occlusion, the tutor.
+"""The head camera in the world: object poses, ego-motion compensation, occlusion, the tutor.
 
 The sensor sees only rendered images and the POM; the tests read the world's ground
-truth to judge it.
+truth to judge it. Every tolerance is MARGIN times the largest error measured for its
+case on mujoco 4.1.0 (rendered with EGL), rounded up; the measured figures are in
+docs/perception-camera.md ("Figures"). Every test counts its detections exactly, so a
+test cannot pass on fewer detections than the scene shows.
 """
 
 from __future__ import annotations
@@ -37,7 +40,19 @@ from tutelage.scenarios.scene import (
 from tutelage.scenarios.world import World
 
 ROBOT = builtin_humanoid()
-TUTOR_SITES = {"head": "head_center", "left_hand": "l_palm", "right_hand": "r_palm"}
+TUTOR_HEAD_SITE = "head_center"
+TUTOR_HAND_GEOMS = {"left_hand": "tutor_l_hand", "right_hand": "tutor_r_hand"}  # the hands' boxes: their centres
+
+MARGIN = 3.0  # each tolerance below is about MARGIN x the largest error measured (mujoco 4.1.0)
+OBJECT_TOLERANCE = 0.0005  # [m] unoccluded solid objects, any head pose: measured 0.013-0.15 mm
+THIN_WALL_TOLERANCE = 0.0031  # [m] glass 1.02 mm, bottle 0.77 mm (fitted to the inner wall: 4 mm off)
+HOLDER_TOLERANCE = 0.0006  # [m] candle holder's frame 0.19 mm (candle 0.08 mm: OBJECT_TOLERANCE)
+HOLDER_TOP_TOLERANCE = 0.0009  # [m] the holder's top feature point 0.28 mm (its yaw fitted)
+BOX_YAW_TOLERANCE = math.radians(0.02)  # the blue box's yaw: measured 0.0063 deg, modulo a half turn
+TILT_TOLERANCE = math.radians(0.25)  # tilts about the optical axis: measured within 0.075 deg
+STALE_POSE_ERROR = 0.05  # [m] with the encoders unread the error is 152-166 mm: at least a third of that
+HEAD_TOLERANCE = 0.0035  # [m] the tutor's head from head_center: measured 1.07-1.15 mm
+HAND_TOLERANCE = 0.036  # [m] a hand from its box's centre: measured 6.1-11.7 mm
 
 
 class Rig:
@@ -100,6 +115,14 @@ class Rig:
         """Distance [m] of the detected object frame from the true one."""
         return float(np.linalg.norm(frame.objects()[name].position - self.world.object_pose(name).position))
 
+    def tutor_error(self, part: str, position: np.ndarray) -> float:
+        """Distance [m] of a sensed tutor part from the truth: head_center, or the centre of the hand's box."""
+        if part == "head":
+            truth = self.world.tutor_site_pose(TUTOR_HEAD_SITE).position
+        else:
+            truth = self.world.data.geom(TUTOR_HAND_GEOMS[part]).xpos
+        return float(np.linalg.norm(position - truth))
+
 
 def four_colours(seed: int = 0) -> SceneDescription:
     """Red, green and yellow cylinders and a blue box, apart and in view of the resting head."""
@@ -114,43 +137,47 @@ def four_colours(seed: int = 0) -> SceneDescription:
 
 
 @pytest.mark.parametrize("seed", [0, 1, 2, 3])
-def test_stacking_objects_are_placed_within_2cm_and_upright(seed):
+def test_stacking_objects_are_placed_to_a_fraction_of_a_millimetre_and_upright(seed):
     rig = Rig(stacking_scene(seed))
     frame = rig.camera.capture()
     assert set(frame.objects()) == {"red", "green"}
     for name, detection in frame.objects().items():
-        assert rig.error(frame, name) < 0.02
+        assert rig.error(frame, name) < OBJECT_TOLERANCE, name
         assert detection.angle == 0.0
         np.testing.assert_allclose(detection.pose[:3, 2], [0.0, 0.0, 1.0], atol=1e-9)
         assert rig.pom.objects[name].last_update == frame.time
         assert rig.pom.confidence(name) > 0.99
 
 
-def test_four_differently_coloured_objects_within_2cm_and_the_box_yaw():
+def test_four_differently_coloured_objects_are_placed_and_the_box_yaw_fitted():
     rig = Rig(four_colours())
     frame = rig.camera.capture()
     assert set(frame.objects()) == {"red", "green", "blue", "yellow"}
     for name in frame.objects():
-        assert rig.error(frame, name) < 0.02, name
+        assert rig.error(frame, name) < OBJECT_TOLERANCE, name
     # A box is not symmetric about its axis: its yaw is fitted (modulo its half turn).
     true_yaw = rig.world.scene.placements["blue"].yaw
     pose = frame.objects()["blue"].pose
     yaw = math.atan2(pose[1, 0], pose[0, 0])
-    assert abs((yaw - true_yaw + math.pi / 2) % math.pi - math.pi / 2) < math.radians(5.0)
+    assert abs((yaw - true_yaw + math.pi / 2) % math.pi - math.pi / 2) < BOX_YAW_TOLERANCE
+
+
+HOLLOW_TOLERANCES = {"glass": THIN_WALL_TOLERANCE, "bottle": THIN_WALL_TOLERANCE, "holder": HOLDER_TOLERANCE}
 
 
 @pytest.mark.parametrize("description", [glass(), bottle(), candle_holder(), candle()], ids=lambda d: d.name)
-def test_hollow_and_many_part_objects_are_placed_within_2mm(description):
+def test_hollow_and_many_part_objects_are_placed_on_their_outer_walls(description):
     """A glass's or bottle's outer wall must not be fitted to its inner wall (4 mm off); the holder's yaw is fitted."""
     scene = SceneDescription(
         Table(), {description.name: description}, {description.name: Placement(0.42, 0.05, 1.0)}, 0
     )
     rig = Rig(scene)
     frame = rig.camera.capture()
-    assert rig.error(frame, description.name) < 0.002
+    assert set(frame.objects()) == {description.name}
+    assert rig.error(frame, description.name) < HOLLOW_TOLERANCES.get(description.name, OBJECT_TOLERANCE)
     if description.name == "holder":
         top = frame.objects()["holder"].pose @ np.append(description.feature_point("top"), 1.0)
-        assert np.linalg.norm(top[:3] - rig.world.feature_point("holder", "top")) < 0.004
+        assert np.linalg.norm(top[:3] - rig.world.feature_point("holder", "top")) < HOLDER_TOP_TOLERANCE
 
 
 @pytest.mark.parametrize(("pan", "tilt"), [(0.35, 0.6), (-0.35, 0.95), (0.15, 1.1)])
@@ -158,9 +185,9 @@ def test_ego_motion_compensation_with_the_head_turned(pan, tilt):
     rig = Rig(four_colours())
     rig.set_head(pan, tilt)
     frame = rig.camera.capture()
-    assert len(frame.objects()) >= 2
+    assert set(frame.objects()) == {"red", "green", "blue", "yellow"}
     for name in frame.objects():
-        assert rig.error(frame, name) < 0.02, name
+        assert rig.error(frame, name) < OBJECT_TOLERANCE, name
 
 
 def test_a_stale_head_pose_would_misplace_the_objects():
@@ -168,7 +195,9 @@ def test_a_stale_head_pose_would_misplace_the_objects():
     rig = Rig(stacking_scene(0))
     rig.set_head(0.3, 0.6, encoders=False)
     frame = rig.camera.capture()
-    assert all(rig.error(frame, name) > 0.05 for name in frame.objects())
+    assert set(frame.objects()) == {"red", "green"}
+    for name in frame.objects():
+        assert rig.error(frame, name) > STALE_POSE_ERROR, name
 
 
 @pytest.mark.parametrize("degrees", [-40.0, -15.0, 25.0, 50.0])
@@ -178,9 +207,9 @@ def test_a_tilt_about_the_optical_axis_is_measured(degrees):
     truth = rig.world.object_pose("green").position + [0.0, 0.0, 0.05]
     rig.move_object("green", truth, axis_rotation(axis, math.radians(degrees)))
     frame = rig.camera.capture()
-    detection = frame.objects()["green"]
-    assert math.degrees(detection.angle) == pytest.approx(degrees, abs=3.0)
-    assert rig.error(frame, "green") < 0.02
+    assert set(frame.objects()) == {"red", "green"}
+    assert frame.objects()["green"].angle == pytest.approx(math.radians(degrees), abs=TILT_TOLERANCE)
+    assert rig.error(frame, "green") < OBJECT_TOLERANCE
     assert frame.objects()["red"].angle == 0.0
 
 
@@ -197,7 +226,8 @@ def test_an_object_hidden_under_the_table_is_not_updated_and_its_confidence_deca
     seen_at = rig.pom.pose("red")[:3, 3].copy()
     rig.move_object("red", [0.5, 0.2, 0.3])  # under the table top
     frames = rig.run(8.5)
-    assert all("red" not in frame.objects() and "green" in frame.objects() for frame in frames)
+    assert len(frames) == 17  # 2 Hz for 8.5 s
+    assert [sorted(frame.objects()) for frame in frames] == [["green"]] * len(frames)
     assert rig.pom.objects["red"].last_update == first.time
     np.testing.assert_allclose(rig.pom.pose("red")[:3, 3], seen_at)
     assert rig.pom.confidence("red") < 0.3
@@ -214,12 +244,13 @@ def test_an_object_out_of_view_or_cut_off_is_not_updated_until_it_is_seen_again(
     for pan, reason in [(0.8, "cut off by the image border"), (1.3, None)]:
         rig.set_head(pan, 0.75)
         frame = rig.camera.capture()
-        assert "green" not in frame.objects()
+        assert set(frame.objects()) == {"red"}
         assert [r.reason for r in frame.rejected if r.label == "green"] == ([reason] if reason else [])
         assert rig.pom.objects["green"].last_update < frame.time
     rig.set_head(0.0, 0.75)
     again = rig.camera.capture()
-    assert rig.error(again, "green") < 0.02
+    assert set(again.objects()) == {"red", "green"}
+    assert rig.error(again, "green") < OBJECT_TOLERANCE
     assert rig.pom.objects["green"].last_update == again.time
 
 
@@ -233,10 +264,10 @@ def test_an_object_mostly_hidden_behind_another_is_rejected_as_occluded(wall_y, 
     )
     rig = Rig(scene, known={"red": red})
     frame = rig.camera.capture()
-    assert ("red" in frame.objects()) == seen
+    assert set(frame.objects()) == ({"red"} if seen else set())
     assert ("red" in rig.pom.objects) == seen
     if seen:
-        assert rig.error(frame, "red") < 0.02
+        assert rig.error(frame, "red") < OBJECT_TOLERANCE
     else:
         (rejection,) = [r for r in frame.rejected if r.label == "red"]
         assert "occluded" in rejection.reason
@@ -253,9 +284,11 @@ def test_no_detection_of_known_objects_that_are_not_in_the_scene():
         bottle(),
     ]
     rig = Rig(scene, known={**scene.objects, **{d.name: d for d in distractors}})
-    for pan, tilt in [(0.0, 0.75), (0.4, 0.5), (-0.4, 1.0), (0.0, 0.0)]:
+    # Looking left green is cut off by the image border; looking at the tutor no object is in view.
+    views = [((0.0, 0.75), {"red", "green"}), ((0.4, 0.5), {"red"}), ((-0.4, 1.0), {"red", "green"}), ((0.0, 0.0), set())]
+    for (pan, tilt), in_view in views:
         rig.set_head(pan, tilt)
-        assert set(rig.camera.capture().objects()) <= {"red", "green"}
+        assert set(rig.camera.capture().objects()) == in_view, (pan, tilt)
     assert set(rig.pom.objects) == {"red", "green"}
 
 
@@ -263,17 +296,17 @@ def test_the_tutors_head_is_found_when_the_robot_looks_up():
     rig = Rig(stacking_scene(0))
     rig.set_head(0.0, 0.0)
     parts = rig.camera.capture().tutor_parts()
-    assert "head" in parts
-    assert np.linalg.norm(parts["head"] - rig.world.tutor_site_pose("head_center").position) < 0.02
+    assert set(parts) == {"head", "left_hand", "right_hand"}
+    assert rig.tutor_error("head", parts["head"]) < HEAD_TOLERANCE
 
 
 def test_the_tutors_hands_are_found_on_their_own_sides():
     rig = Rig(stacking_scene(0))
     rig.set_head(0.0, 0.35)
     parts = rig.camera.capture().tutor_parts()
-    assert {"left_hand", "right_hand"} <= set(parts)
+    assert set(parts) == {"left_hand", "right_hand"}
     for side in ("left_hand", "right_hand"):
-        assert np.linalg.norm(parts[side] - rig.world.tutor_site_pose(TUTOR_SITES[side]).position) < 0.04
+        assert rig.tutor_error(side, parts[side]) < HAND_TOLERANCE, side
     assert parts["left_hand"][1] < parts["right_hand"][1]  # facing the robot, the tutor's left is the world's -y
 
 
@@ -295,7 +328,7 @@ def test_a_lone_hand_takes_its_side_from_where_the_head_was_last_seen(tutor, pan
     rig.set_head(pan, tilt)  # one hand in view, the head not
     parts = rig.camera.capture().tutor_parts()
     assert list(parts) == [side]
-    assert np.linalg.norm(parts[side] - rig.world.tutor_site_pose(TUTOR_SITES[side]).position) < 0.04
+    assert rig.tutor_error(side, parts[side]) < HAND_TOLERANCE
 
 
 def test_a_raised_left_hand_is_the_left_hand_not_the_head():
@@ -304,8 +337,8 @@ def test_a_raised_left_hand_is_the_left_hand_not_the_head():
     rig.set_head(0.0, -0.45)
     parts = rig.camera.capture().tutor_parts()
     assert set(parts) == {"head", "left_hand"}
-    for part, position in parts.items():
-        assert np.linalg.norm(position - rig.world.tutor_site_pose(TUTOR_SITES[part]).position) < 0.04, part
+    assert rig.tutor_error("head", parts["head"]) < HEAD_TOLERANCE
+    assert rig.tutor_error("left_hand", parts["left_hand"]) < HAND_TOLERANCE
     assert parts["left_hand"][2] > parts["head"][2]
 
 
