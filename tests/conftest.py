@@ -1,5 +1,7 @@
-"""Test-wide set-up: headless rendering before anything imports MuJoCo."""
+"""Test-wide set-up: MuJoCo's headless back-end chosen before any test module imports MuJoCo.
 
-import os
+Test modules that `import mujoco` directly would otherwise be the first to import it,
+before `tutelage.rendering` could set `MUJOCO_GL`.
+"""
 
-os.environ.setdefault("MUJOCO_GL", "egl")
+import tutelage.rendering  # noqa: F401

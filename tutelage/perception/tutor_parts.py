@@ -22,10 +22,10 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-import mujoco
 import numpy as np
 
 from tutelage.description.tutor import TutorDescription, builtin_tutor
+from tutelage.rendering import mujoco
 from tutelage.perception.camera_geometry import PinholeIntrinsics, transform_points
 from tutelage.perception.color_segmentation import Blob
 

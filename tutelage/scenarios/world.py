@@ -14,12 +14,12 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-import mujoco
 import numpy as np
 
 from tutelage.description.objects import ObjectDescription
 from tutelage.description.robot import HandDescription, RobotDescription
 from tutelage.description.tutor import TutorDescription
+from tutelage.rendering import mujoco
 from tutelage.scenarios.scene import GRAIN_MASS, GRAIN_RADIUS, SceneDescription
 
 _GEOM_TYPES = {
