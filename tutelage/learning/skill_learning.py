@@ -25,6 +25,7 @@ from tutelage.learning.consistency import ANGLE_SCALE, POSITION_SCALE, SpaceScor
 from tutelage.learning.demonstration import Demonstration
 from tutelage.learning.dtw import TimeAlignment, align_sets, resample, warp_onto
 from tutelage.learning.gmr import regress
+from tutelage.learning.imitation_metric import imitation_metric
 from tutelage.learning.incremental import direct_update
 from tutelage.learning.skill import LearnedSkill, SpaceModel
 from tutelage.learning.task_space_pool import CAMERA_AXIS, TaskSpace, project, task_space_pool
@@ -156,6 +157,21 @@ def learn_skill(
     )
 
 
+def warp_onto_skill(
+    model: SpaceModel,
+    skill: LearnedSkill,
+    demonstration: Demonstration,
+    window: int | None = None,
+    camera_axis: Sequence[float] = CAMERA_AXIS,
+) -> np.ndarray:
+    """A demonstration projected into `model`'s space, on the skill's time base: (T, D) by DTW
+    against the skill's own reproduction."""
+    trajectory = resample(
+        demonstration.times, project(demonstration, TaskSpace.parse(model.task_space), camera_axis), skill.time_steps
+    )
+    return warp_onto(trajectory, regress(model.gmm, skill.times()).means, window)
+
+
 def _updated(
     model: SpaceModel,
     skill: LearnedSkill,
@@ -163,13 +179,19 @@ def _updated(
     window: int | None,
     camera_axis: Sequence[float],
 ) -> SpaceModel:
-    trajectory = resample(
-        demonstration.times, project(demonstration, TaskSpace.parse(model.task_space), camera_axis), skill.time_steps
-    )
-    reference = regress(model.gmm, skill.times()).means
-    warped = warp_onto(trajectory, reference, window)
+    warped = warp_onto_skill(model, skill, demonstration, window, camera_axis)
     gmm, sums = direct_update(model.gmm, model.responsibility_sums, time_data(warped[None], skill.duration))
     return SpaceModel(model.task_space, gmm, sums)
+
+
+def mean_imitation_metric(skill: LearnedSkill, demonstrations: Sequence[Demonstration]) -> float:
+    """The metric of imitation per sample, L / T, averaged over `demonstrations`, each warped
+    onto the skill's time base in its positional space (higher is better)."""
+    times = skill.times()
+    return float(np.mean([
+        imitation_metric(skill.position.gmm, times, warp_onto_skill(skill.position, skill, d)) / times.size
+        for d in _checked(demonstrations, 1, "the metric of imitation")
+    ]))
 
 
 def update_skill(

@@ -94,5 +94,10 @@ class ShortTermMemory:
             q=np.stack([s.q for s in chosen]),
         )
 
+    def linked_at(self, time: float) -> dict[str, str | None]:
+        """The linked objects (L1, L2, ...) of the last snapshot at or before `time` ({} if none)."""
+        before = [s for s in self.snapshots if s.time <= time + 1e-9]
+        return dict(before[-1].linked) if before else {}
+
     def latest(self) -> Snapshot | None:
         return self.snapshots[-1] if self.snapshots else None

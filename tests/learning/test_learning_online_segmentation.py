@@ -1,0 +1,73 @@
+"""The online segmenter finds the same demonstrations as the offline one, as they happen."""
+
+import importlib.util
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from tutelage.learning.online_segmentation import OnlineSegmenter
+from tutelage.learning.segmentation import segment
+
+# The synthetic tutor streams of the offline segmentation's tests, reused (tests are not a package).
+_spec = importlib.util.spec_from_file_location("offline", Path(__file__).with_name("test_learning_segmentation.py"))
+offline = importlib.util.module_from_spec(_spec)
+_spec.loader.exec_module(offline)
+
+RATE = 50.0  # the short-term memory's rate
+
+
+def _stream(carries, duration, seed):
+    times, hand, cup = offline._carry_stream(carries, duration)
+    step = int(round(offline.RATE / RATE))
+    times, hand, cup = times[::step], hand[::step], cup[::step]
+    rng = np.random.default_rng(seed)
+    return times, hand + rng.normal(0, 0.002, hand.shape), cup + rng.normal(0, 0.002, cup.shape)
+
+
+def _online(times, hand, cup):
+    segmenter = OnlineSegmenter({"right_hand": offline.HAND}, {"cup": (offline.CUP, np.zeros(3))})
+    events = []
+    for t, h, c in zip(times, hand, cup):
+        pose = np.eye(4)
+        pose[:3, 3] = c
+        for event in segmenter.push(t, {"right_hand": h}, {"cup": pose}):
+            events.append((t, event))
+    return events
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_online_boundaries_match_the_offline_segmentation(seed):
+    carries = [(0.5, [0.5, -0.3, offline.TABLE + 0.06]), (5.0, [0.5, 0.0, offline.TABLE + 0.06])]
+    times, hand, cup = _stream(carries, 10.0, seed)
+    hand_track, cup_track = offline._tracks(hand, cup, times)
+    found = segment(times, [hand_track], [cup_track])
+    events = _online(times, hand, cup)
+    started = [e for _, e in events if e.kind == "started"]
+    ended = [e for _, e in events if e.kind == "ended"]
+    assert len(found) == 2 and len(started) == 2 and len(ended) == 2
+    for offline_segment, start, end in zip(found, started, ended):
+        assert start.time == pytest.approx(offline_segment.start, abs=0.05)
+        assert end.time == pytest.approx(offline_segment.end, abs=0.05)
+        assert end.start == start.time and (end.hand, end.object) == ("right_hand", "cup")
+
+
+def test_events_arrive_within_a_velocity_window_and_an_evaluation_period():
+    times, hand, cup = _stream([(0.5, [0.5, -0.3, offline.TABLE + 0.06])], 5.0, 0)
+    for arrived, event in _online(times, hand, cup):
+        lag = arrived - (event.time if event.kind == "ended" else event.start)
+        assert lag <= 0.1 + 5 / RATE + 0.3 + 1e-9  # half a window + one evaluation period (+ min duration for a start)
+
+
+def test_a_hand_resting_far_away_gives_no_event():
+    times = np.arange(0.0, 3.0, 1.0 / RATE)
+    hand = np.tile([0.5, 0.4, 0.9], (times.size, 1))
+    cup = np.tile([0.5, 0.0, 0.86], (times.size, 1))
+    assert _online(times, hand, cup) == []
+
+
+def test_samples_must_come_in_time_order():
+    segmenter = OnlineSegmenter({"right_hand": offline.HAND}, {"cup": (offline.CUP, np.zeros(3))})
+    segmenter.push(1.0, {}, {})
+    with pytest.raises(ValueError, match="increasing time"):
+        segmenter.push(1.0, {}, {})

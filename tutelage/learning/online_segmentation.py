@@ -1,0 +1,165 @@
+"""Segmentation while the tutor demonstrates: eqs. (3)-(7) on a live stream.
+
+`segment` works on a whole recorded stream. `OnlineSegmenter` is fed one sample at a
+time (the short-term memory's rate) and reports a `SegmentEvent` as soon as the
+correlation f of a hand and an object rises to the start threshold ("started") or
+falls below the end threshold ("ended"), with the same hysteresis and minimum
+duration as `threshold_segments`.
+
+f at a sample needs the smoothed velocities around it, so a sample is final only once
+half a velocity window of later samples has arrived: events come that much late
+(0.1 s by default), stamped with the time of the sample that crossed the threshold.
+Every `evaluate_every` samples, f is computed over a trailing buffer for the samples
+that have become final, for each hand-object pair whose centres are within
+`gate_distance` (farther pairs have f = 0 by eq. (4) and are skipped, which keeps the
+cost at a few coal distance queries per sample).
+"""
+
+from __future__ import annotations
+
+from collections import deque
+from collections.abc import Mapping
+from dataclasses import dataclass
+
+import numpy as np
+
+from tutelage.learning.segmentation import BodyTrack, SegmentationParams, hand_object_correlation
+from tutelage.learning.shapes import Shape
+
+
+@dataclass(frozen=True)
+class SegmentEvent:
+    """A demonstration boundary: `kind` is "started" or "ended", at `time` (s)."""
+
+    kind: str
+    time: float
+    hand: str
+    object: str
+    start: float  # s, when the segment started (== time for "started")
+
+
+@dataclass
+class _Open:
+    start: float
+    reported: bool
+
+
+class OnlineSegmenter:
+    """Eqs. (3)-(7) with hysteresis, sample by sample.
+
+    Args:
+        hands: hand name -> its shape (hands are tracked as points: identity rotation).
+        objects: object name -> (shape, offset (3,) of the shape's centre in the object frame).
+        params: the constants and thresholds of `SegmentationParams`.
+        evaluate_every: samples between evaluations of f.
+        gate_distance: [m] hand-object centre distance beyond which f is taken as 0.
+    """
+
+    def __init__(
+        self,
+        hands: Mapping[str, Shape],
+        objects: Mapping[str, tuple[Shape, np.ndarray]],
+        params: SegmentationParams = SegmentationParams(),
+        evaluate_every: int = 5,
+        gate_distance: float = 0.25,
+    ) -> None:
+        self.hands = dict(hands)
+        self.objects = {name: (shape, np.asarray(offset, dtype=float)) for name, (shape, offset) in objects.items()}
+        self.params = params
+        self.evaluate_every = evaluate_every
+        self.gate_distance = gate_distance
+        self._times: deque[float] = deque()
+        self._hands: deque[dict[str, np.ndarray]] = deque()
+        self._objects: deque[dict[str, np.ndarray]] = deque()
+        self._final_until = -np.inf  # the last time whose f has been judged
+        self._open: dict[tuple[str, str], _Open] = {}
+        self._pending = 0
+        self.last_f: dict[tuple[str, str], float] = {}
+
+    @property
+    def open_segments(self) -> dict[tuple[str, str], float]:
+        """(hand, object) -> start time of every segment under way."""
+        return {pair: o.start for pair, o in self._open.items()}
+
+    def push(
+        self, time: float, hands: Mapping[str, np.ndarray], objects: Mapping[str, np.ndarray]
+    ) -> list[SegmentEvent]:
+        """Add one sample: hand positions (3,) and object poses (4, 4), world frame.
+
+        Parts unknown at this instant (not sensed yet, hand occluded) are left out;
+        a pair missing at a sample is not evaluated there. Returns the events that
+        became certain with this sample, in time order.
+        """
+        if self._times and time <= self._times[-1]:
+            raise ValueError(f"samples must come in increasing time, got {time} after {self._times[-1]}")
+        self._times.append(float(time))
+        self._hands.append({n: np.asarray(p, dtype=float) for n, p in hands.items() if np.all(np.isfinite(p))})
+        self._objects.append({n: np.asarray(p, dtype=float) for n, p in objects.items() if np.all(np.isfinite(p))})
+        horizon = 2.0 * self.params.velocity_window + self.evaluate_every * self._period()
+        while self._times and self._times[0] < time - horizon:
+            self._times.popleft()
+            self._hands.popleft()
+            self._objects.popleft()
+        self._pending += 1
+        if self._pending < self.evaluate_every or len(self._times) < 5:
+            return []
+        self._pending = 0
+        return self._evaluate()
+
+    def _period(self) -> float:
+        if len(self._times) < 2:
+            return 0.02
+        return (self._times[-1] - self._times[0]) / (len(self._times) - 1)
+
+    def _evaluate(self) -> list[SegmentEvent]:
+        times = np.array(self._times)
+        final_until = times[-1] - 0.5 * self.params.velocity_window
+        judged = (times > self._final_until) & (times <= final_until)
+        if not judged.any():
+            return []
+        events: list[SegmentEvent] = []
+        for hand, hand_shape in self.hands.items():
+            for obj, (shape, offset) in self.objects.items():
+                f = self._correlation(times, hand, hand_shape, obj, shape, offset)
+                events += self._threshold(hand, obj, times, f, judged)
+        self._final_until = float(times[judged][-1])
+        return sorted(events, key=lambda e: (e.time, e.hand, e.object))
+
+    def _correlation(
+        self, times: np.ndarray, hand: str, hand_shape: Shape, obj: str, shape: Shape, offset: np.ndarray
+    ) -> np.ndarray:
+        """f (N,) over the buffer for one pair; 0 where the pair is not known or far apart."""
+        f = np.zeros(times.size)
+        known = np.array([hand in h and obj in o for h, o in zip(self._hands, self._objects)])
+        if known.sum() < 5:
+            return f
+        rows = np.flatnonzero(known)
+        hand_positions = np.stack([self._hands[i][hand] for i in rows])
+        poses = np.stack([self._objects[i][obj] for i in rows])
+        centres = poses[:, :3, 3] + poses[:, :3, :3] @ offset
+        if np.min(np.linalg.norm(hand_positions - centres, axis=1)) > self.gate_distance:
+            return f
+        hand_track = BodyTrack(hand, hand_shape, hand_positions, np.broadcast_to(np.eye(3), (rows.size, 3, 3)))
+        object_track = BodyTrack(obj, shape, centres, poses[:, :3, :3])
+        f[rows] = hand_object_correlation(times[rows], hand_track, object_track, self.params).f
+        return f
+
+    def _threshold(
+        self, hand: str, obj: str, times: np.ndarray, f: np.ndarray, judged: np.ndarray
+    ) -> list[SegmentEvent]:
+        pair = (hand, obj)
+        events = []
+        for time, value in zip(times[judged], f[judged]):
+            self.last_f[pair] = float(value)
+            segment = self._open.get(pair)
+            if segment is None and value >= self.params.start_threshold:
+                self._open[pair] = _Open(float(time), reported=False)
+            elif segment is not None and value < self.params.end_threshold:
+                del self._open[pair]
+                if segment.reported:
+                    events.append(SegmentEvent("ended", float(time), hand, obj, segment.start))
+            segment = self._open.get(pair)
+            if segment is not None and not segment.reported and time - segment.start >= self.params.min_duration:
+                segment.reported = True
+                events.append(SegmentEvent("started", segment.start, hand, obj, segment.start))
+        return events
