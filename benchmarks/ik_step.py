@@ -74,11 +74,11 @@ def mink_model(session: Session) -> mujoco.MjModel:
         mujoco.mju_mat2Quat(quat, local[:3, :3].ravel())
         body = spec.body(hand).add_body(name=obj, pos=local[:3, 3], quat=quat)
         proxy = session.pom.description(obj).proxy
-        body.add_geom(name=obj, type=mujoco.mjtGeom.mjGEOM_CYLINDER, size=[proxy.size[0], proxy.size[1], 0], pos=proxy.pos)
+        body.add_geom(name=obj, type=mujoco.mjtGeom.mjGEOM_CYLINDER, size=[*proxy.shape.size, 0], pos=proxy.pos)
         for feature in ("top", "bottom"):
             body.add_site(name=f"{obj}_{feature}", pos=session.pom.description(obj).feature_point(feature))
     table = session.pom.static["table"]
-    spec.worldbody.add_geom(name="table", type=mujoco.mjtGeom.mjGEOM_BOX, size=table.part.size, pos=table.pose[:3, 3])
+    spec.worldbody.add_geom(name="table", type=mujoco.mjtGeom.mjGEOM_BOX, size=table.part.shape.size, pos=table.pose[:3, 3])
     return spec.compile()
 
 

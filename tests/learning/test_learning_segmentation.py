@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
+from tutelage.description.shapes import Box, Capsule, Cylinder, Sphere
 from tutelage.learning.segmentation import (
     BodyTrack,
     SegmentationParams,
@@ -12,13 +13,12 @@ from tutelage.learning.segmentation import (
     segment,
     threshold_segments,
 )
-from tutelage.learning.shapes import Box, Capsule, Cylinder, Sphere
 from tutelage.learning.synthetic import minimum_jerk
 from tutelage.learning.velocity import body_velocities
 
 RATE = 100.0
 HAND = Sphere(0.04)
-CUP = Cylinder(radius=0.03, height=0.12)
+CUP = Cylinder(radius=0.03, half_length=0.06)
 TABLE = 0.8
 
 
@@ -144,7 +144,7 @@ def _rotating_stick():
     return (
         times,
         BodyTrack("hand", HAND, hand, turns.as_matrix()),
-        BodyTrack("stick", Capsule(radius=0.01, length=0.4), stick, stick_rotation.as_matrix()),
+        BodyTrack("stick", Capsule(radius=0.01, half_length=0.2), stick, stick_rotation.as_matrix()),
     )
 
 
@@ -181,11 +181,19 @@ def test_thresholds_use_hysteresis_and_drop_blips():
     assert threshold_segments(times, f) == [(0.5, 1.5)]
 
 
-def test_swept_sphere_margin_inflates_the_shape():
+def test_box_sizes_are_half_extents():
     times = np.arange(0.0, 0.5, 0.01)
     point = BodyTrack("hand", Sphere(0.01), _still(times, [0.3, 0.0, 0.0]), _identity(times))
-    box = BodyTrack("box", Box((0.1, 0.1, 0.1), margin=0.05), _still(times, [0.0, 0.0, 0.0]), _identity(times))
-    assert hand_object_correlation(times, point, box).distance == pytest.approx(np.full(times.size, 0.14))
+    box = BodyTrack("box", Box((0.1, 0.2, 0.2)), _still(times, [0.0, 0.0, 0.0]), _identity(times))
+    assert hand_object_correlation(times, point, box).distance == pytest.approx(np.full(times.size, 0.19))
+
+
+def test_a_track_without_a_shape_is_an_error_naming_it():
+    times = np.arange(0.0, 0.5, 0.01)
+    point = BodyTrack("hand", "sphere", _still(times, [0.3, 0.0, 0.0]), _identity(times))
+    box = BodyTrack("box", Box((0.1, 0.1, 0.1)), _still(times, [0.0, 0.0, 0.0]), _identity(times))
+    with pytest.raises(TypeError, match="hand.shape must be a Sphere, Capsule, Cylinder or Box, got str"):
+        hand_object_correlation(times, point, box)
 
 
 @pytest.mark.parametrize(
@@ -207,7 +215,7 @@ def test_swept_sphere_margin_inflates_the_shape():
         ),
         (
             lambda h: BodyTrack(h.name, Sphere(-1.0), h.positions, h.rotations),
-            "Sphere.radius must be a positive number",
+            "Sphere.radius must be a positive length",
         ),
     ],
 )

@@ -4,11 +4,11 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
+from tutelage.description.shapes import Cylinder, Sphere
 from tutelage.learning.demonstration import Demonstration, ObjectTrack
 from tutelage.learning.dtw import resample, warp_onto
 from tutelage.learning.imitation_metric import imitation_metric
 from tutelage.learning.segmentation import BodyTrack, segment
-from tutelage.learning.shapes import Cylinder, Sphere
 from tutelage.learning.skill_learning import learn_skill, select_task_space, update_skill
 from tutelage.learning.synthetic import minimum_jerk, pouring_demonstrations, stacking_demonstrations
 from tutelage.learning.task_space_pool import TaskSpace, project
@@ -66,7 +66,7 @@ def _tutor_stream(demonstration):
     times = np.arange(hand.shape[0]) / rate
 
     def body(name, track):
-        return BodyTrack(name, Cylinder(0.03, 2.0 * track.feature_points["top"][2]), track.positions, track.rotations)
+        return BodyTrack(name, Cylinder(0.03, half_length=track.feature_points["top"][2]), track.positions, track.rotations)
 
     hands = [BodyTrack("right_hand", Sphere(hand_radius), hand, np.tile(np.eye(3), (times.size, 1, 1)))]
     return times, hands, [body("L1", l1), body("L2", l2)], Demonstration(times, l1, l2, demonstration.label)

@@ -79,4 +79,4 @@ def test_scene_from_dict_reads_a_scene_and_names_bad_fields():
 
 def test_candle_is_thin_and_tall():
     c = candle()
-    assert c.height > 4 * c.proxy.size[0]
+    assert c.height > 4 * c.proxy.shape.radius

@@ -3,19 +3,20 @@
 import numpy as np
 import pytest
 
-from tutelage.viewer.meshes import ellipsoid_mesh, part_mesh, parts_mesh, tube_mesh
 from tutelage.description.objects import Part, glass
+from tutelage.description.shapes import Box, Capsule, Cylinder, Sphere
+from tutelage.viewer.meshes import ellipsoid_mesh, part_mesh, parts_mesh, shape_mesh, tube_mesh
 
 
 @pytest.mark.parametrize(
     "part, low, high",
     [
-        (Part("box", (0.1, 0.2, 0.3), (1.0, 0.0, 0.0)), (0.9, -0.2, -0.3), (1.1, 0.2, 0.3)),
-        (Part("cylinder", (0.05, 0.1), (0.0, 0.0, 0.1)), (-0.05, -0.05, 0.0), (0.05, 0.05, 0.2)),
-        (Part("capsule", (0.05, 0.1)), (-0.05, -0.05, -0.15), (0.05, 0.05, 0.15)),
-        (Part("sphere", (0.2,), (0.0, 1.0, 0.0)), (-0.2, 0.8, -0.2), (0.2, 1.2, 0.2)),
+        (Part(Box((0.1, 0.2, 0.3)), (1.0, 0.0, 0.0)), (0.9, -0.2, -0.3), (1.1, 0.2, 0.3)),
+        (Part(Cylinder(0.05, 0.1), (0.0, 0.0, 0.1)), (-0.05, -0.05, 0.0), (0.05, 0.05, 0.2)),
+        (Part(Capsule(0.05, 0.1)), (-0.05, -0.05, -0.15), (0.05, 0.05, 0.15)),
+        (Part(Sphere(0.2), (0.0, 1.0, 0.0)), (-0.2, 0.8, -0.2), (0.2, 1.2, 0.2)),
         # a cylinder lying along x: 90 degrees about y
-        (Part("cylinder", (0.05, 0.1), quat=(np.sqrt(0.5), 0.0, np.sqrt(0.5), 0.0)), (-0.1, -0.05, -0.05),
+        (Part(Cylinder(0.05, 0.1), quat=(np.sqrt(0.5), 0.0, np.sqrt(0.5), 0.0)), (-0.1, -0.05, -0.05),
          (0.1, 0.05, 0.05)),
     ],
 )
@@ -31,8 +32,11 @@ def test_parts_mesh_of_a_glass_spans_it():
     assert bounds[1][0] == pytest.approx(0.035, abs=2e-3)
     with pytest.raises(ValueError, match="no parts"):
         parts_mesh([])
-    with pytest.raises(ValueError, match="shape 'cone'"):
-        part_mesh(Part("cone", (1.0,)))
+
+
+def test_an_unknown_shape_is_not_meshed():
+    with pytest.raises(TypeError, match="cannot mesh a str"):
+        shape_mesh("cone")
 
 
 def _mahalanobis(points, mean, covariance):

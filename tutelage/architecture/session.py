@@ -23,6 +23,7 @@ from tutelage.control.controller import TaskController
 from tutelage.kinematics.ik import NullSpaceIK
 from tutelage.kinematics.tasks import Gaze
 from tutelage.description.objects import Part
+from tutelage.description.shapes import Box
 from tutelage.description.robot import RobotDescription
 from tutelage.description.tutor import TutorDescription
 from tutelage.kinematics.tree import WORLD
@@ -46,7 +47,7 @@ def table_element(table: Table) -> StaticElement:
     """The table as a predefined static element of the POM (known, not sensed)."""
     pose = np.eye(4)
     pose[:3, 3] = [table.center[0], table.center[1], table.height / 2.0]
-    return StaticElement("table", Part("box", (table.size[0] / 2.0, table.size[1] / 2.0, table.height / 2.0)), pose)
+    return StaticElement("table", Part(Box((table.size[0] / 2.0, table.size[1] / 2.0, table.height / 2.0))), pose)
 
 
 class WorldHands:

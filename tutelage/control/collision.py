@@ -25,7 +25,7 @@ from dataclasses import dataclass
 import coal
 import numpy as np
 
-from tutelage.description.objects import Part
+from tutelage.description.shapes import Box, from_coal, to_coal
 from tutelage.memory.pom import PersistentObjectMemory
 
 
@@ -82,24 +82,6 @@ class Proximity:
     normal: np.ndarray
 
 
-def coal_shape(part: Part) -> coal.ShapeBase:
-    """The coal geometry of a part, centred on the part's origin."""
-    if part.shape == "box":
-        return coal.Box(*(2.0 * np.asarray(part.size)))
-    if part.shape == "cylinder":
-        return coal.Cylinder(part.size[0], 2.0 * part.size[1])
-    if part.shape == "capsule":
-        return coal.Capsule(part.size[0], 2.0 * part.size[1])
-    return coal.Sphere(part.size[0])
-
-
-def _part_pose(part: Part) -> np.ndarray:
-    local = np.eye(4)
-    local[:3, :3] = part.rotation()
-    local[:3, 3] = part.pos
-    return local
-
-
 class CollisionAvoidance:
     """Distances and the avoidance gradient for the robot in the POM's current scene.
 
@@ -118,7 +100,7 @@ class CollisionAvoidance:
         self.activation = activation
         self.shapes: list[Shape] = self._robot_shapes()
         for element in pom.static.values():
-            self.shapes.append(_shape(element.name, element.name, element.name, coal_shape(element.part), np.eye(4)))
+            self.shapes.append(_shape(element.name, element.name, element.name, to_coal(element.part.shape), np.eye(4)))
         self._ignored: set[frozenset[str]] = set()
         self._request = coal.DistanceRequest()
         self._result = coal.DistanceResult()
@@ -143,7 +125,7 @@ class CollisionAvoidance:
         for name in self.pom.objects:
             if name not in known:
                 proxy = self.pom.description(name).proxy
-                self.shapes.append(_shape(name, name, name, coal_shape(proxy), _part_pose(proxy)))
+                self.shapes.append(_shape(name, name, name, to_coal(proxy.shape), proxy.pose()))
         self._pairs = [
             (a, b, coal.ComputeDistance(a.geometry, b.geometry))
             for i, a in enumerate(self.shapes)
@@ -163,7 +145,7 @@ class CollisionAvoidance:
         radius = np.array([shape.radius for shape in self.shapes])
         ball = np.array([shape.ball for shape in self.shapes])
         # A static box (the table) is compared as the box itself against the other's ball.
-        boxes = {name: e for name, e in self.pom.static.items() if e.part.shape == "box"}
+        boxes = {name: e for name, e in self.pom.static.items() if isinstance(e.part.shape, Box)}
         in_box = [k for k, (a, b, _) in enumerate(self._pairs) if a.owner in boxes or b.owner in boxes]
         box_of = [boxes.get(self._pairs[k][0].owner) or boxes[self._pairs[k][1].owner] for k in in_box]
         self._box_pairs = np.array(in_box, dtype=int)
@@ -172,7 +154,7 @@ class CollisionAvoidance:
         )
         self._box_rotation = np.array([e.pose[:3, :3] for e in box_of]).reshape(-1, 3, 3)
         self._box_origin = np.array([e.pose[:3, 3] for e in box_of]).reshape(-1, 3)
-        self._box_half = np.array([e.part.size for e in box_of]).reshape(-1, 3)
+        self._box_half = np.array([e.part.shape.half_extents for e in box_of]).reshape(-1, 3)
         self._box_reach2 = (ball[self._box_other] + self.activation) ** 2
         # Every other pair: the shape with the longer capsule as a segment, the other as a ball.
         general = np.setdiff1d(np.arange(len(self._pairs)), self._box_pairs)
@@ -281,7 +263,7 @@ class CollisionAvoidance:
 
 
 def _shape(name: str, owner: str, frame: str, geometry: coal.ShapeBase, local: np.ndarray) -> Shape:
-    axis, half_length, radius = _capsule_bound(geometry)
+    axis, half_length, radius = from_coal(geometry).bounding_capsule()
     return Shape(name, owner, frame, geometry, local, axis, half_length, radius, coal.Transform3s())
 
 
@@ -292,16 +274,3 @@ def _side(owner: str) -> str | None:
             return side
     return None
 
-
-def _capsule_bound(geometry: coal.ShapeBase) -> tuple[np.ndarray, float, float]:
-    """A capsule containing a coal primitive: axis (3,) in its frame, half length, radius [m]."""
-    z = np.array([0.0, 0.0, 1.0])
-    if isinstance(geometry, coal.Sphere):
-        return z, 0.0, geometry.radius
-    if isinstance(geometry, (coal.Capsule, coal.Cylinder)):
-        return z, geometry.halfLength, geometry.radius
-    if isinstance(geometry, coal.Box):
-        half = np.asarray(geometry.halfSide)
-        longest = int(np.argmax(half))
-        return np.eye(3)[longest], float(half[longest]), float(np.linalg.norm(np.delete(half, longest)))
-    raise TypeError(f"no bounding capsule for {type(geometry).__name__}")

@@ -6,7 +6,8 @@ collision proxies and feature-point frames from it, the viewer builds meshes fro
 
 The object frame has its origin at the centre of the object's footprint on its bottom
 face and z along the object's up axis, so an object standing on a table at height h has
-its origin at z = h. Part sizes follow MuJoCo's conventions (half sizes).
+its origin at z = h. A part is one shape of `tutelage.description.shapes` (half sizes,
+as MuJoCo takes them) placed in the object frame.
 """
 
 from __future__ import annotations
@@ -18,7 +19,8 @@ from typing import Any
 
 import numpy as np
 
-SHAPES = ("box", "cylinder", "sphere", "capsule")
+from tutelage.description.shapes import Box, Cylinder, Shape, require_shape
+
 FEATURE_POINTS = ("top", "center", "bottom")
 
 
@@ -27,32 +29,32 @@ class Part:
     """One primitive shape of an object, placed in the object frame.
 
     Attributes:
-        shape: "box", "cylinder", "sphere" or "capsule".
-        size: half sizes as MuJoCo takes them: box (hx, hy, hz); cylinder and capsule
-            (radius, half_length) along the part's z; sphere (radius,).
+        shape: a Sphere, Capsule, Cylinder or Box of `tutelage.description.shapes`.
         pos: part centre in the object frame [m], shape (3,).
         quat: part orientation in the object frame, (w, x, y, z).
     """
 
-    shape: str
-    size: tuple[float, ...]
+    shape: Shape
     pos: tuple[float, float, float] = (0.0, 0.0, 0.0)
     quat: tuple[float, float, float, float] = (1.0, 0.0, 0.0, 0.0)
 
+    def __post_init__(self) -> None:
+        require_shape(self.shape, "Part.shape")
+
     def volume(self) -> float:
         """Volume of the part [m^3]."""
-        if self.shape == "box":
-            return 8.0 * self.size[0] * self.size[1] * self.size[2]
-        if self.shape == "cylinder":
-            return math.pi * self.size[0] ** 2 * 2.0 * self.size[1]
-        if self.shape == "sphere":
-            return 4.0 / 3.0 * math.pi * self.size[0] ** 3
-        r, h = self.size
-        return math.pi * r**2 * 2.0 * h + 4.0 / 3.0 * math.pi * r**3
+        return self.shape.volume()
 
     def rotation(self) -> np.ndarray:
         """Rotation of the part in the object frame, shape (3, 3)."""
         return quat_to_matrix(self.quat)
+
+    def pose(self) -> np.ndarray:
+        """The part's frame in the object frame, shape (4, 4)."""
+        pose = np.eye(4)
+        pose[:3, :3] = self.rotation()
+        pose[:3, 3] = self.pos
+        return pose
 
     def corners(self) -> np.ndarray:
         """Points whose convex hull bounds the part, in the object frame, shape (n, 3).
@@ -60,18 +62,7 @@ class Part:
         Boxes give their 8 corners; round parts a 16-gon circumscribing each end circle
         (or the sphere's equator and poles), so bounds taken from them are tight.
         """
-        if self.shape == "box":
-            local = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)]) * self.size
-        else:
-            r = self.size[0]
-            angles = np.linspace(0.0, 2.0 * np.pi, 16, endpoint=False)
-            ring = np.column_stack([np.cos(angles), np.sin(angles)]) * (r / np.cos(np.pi / 16))
-            if self.shape == "sphere":
-                local = np.vstack([np.column_stack([ring, np.zeros(16)]), [[0.0, 0.0, r], [0.0, 0.0, -r]]])
-            else:
-                half = self.size[1] + (r if self.shape == "capsule" else 0.0)
-                local = np.vstack([np.column_stack([ring, np.full(16, z)]) for z in (-half, half)])
-        return local @ self.rotation().T + np.asarray(self.pos)
+        return self.shape.hull_points() @ self.rotation().T + np.asarray(self.pos)
 
 
 @dataclass(frozen=True)
@@ -141,7 +132,7 @@ class ObjectDescription:
         points = np.vstack([part.corners() for part in self.parts])
         radius = float(np.max(np.hypot(points[:, 0], points[:, 1])))
         z_lo, z_hi = float(points[:, 2].min()), float(points[:, 2].max())
-        return Part("cylinder", (radius, (z_hi - z_lo) / 2.0), (0.0, 0.0, (z_hi + z_lo) / 2.0))
+        return Part(Cylinder(radius, (z_hi - z_lo) / 2.0), (0.0, 0.0, (z_hi + z_lo) / 2.0))
 
     def part_masses(self) -> list[float]:
         """Mass of each part [kg], proportional to its volume."""
@@ -200,7 +191,7 @@ def ring(radius: float, z_lo: float, z_hi: float, thickness: float, segments: in
         yaw = _axis_angle_quat((0, 0, 1), theta)
         quat = _quat_mul(yaw, _axis_angle_quat((0, 1, 0), -tilt))
         pos = (radius * math.cos(theta), radius * math.sin(theta), (z_lo + z_hi) / 2.0)
-        parts.append(Part("box", (thickness / 2.0, half_width, half_height), pos, quat))
+        parts.append(Part(Box((thickness / 2.0, half_width, half_height)), pos, quat))
     return parts
 
 
@@ -209,7 +200,7 @@ def cylinder(name: str, radius: float, height: float, rgba: tuple[float, ...], m
     return ObjectDescription(
         name=name,
         kind="cylinder",
-        parts=(Part("cylinder", (radius, height / 2.0), (0.0, 0.0, height / 2.0)),),
+        parts=(Part(Cylinder(radius, height / 2.0), (0.0, 0.0, height / 2.0)),),
         rgba=tuple(rgba),
         mass=mass,
         feature_points=_features((0, 0, height), (0, 0, height / 2.0)),
@@ -223,7 +214,7 @@ def box(name: str, size: tuple[float, float, float], rgba: tuple[float, ...], ma
     return ObjectDescription(
         name=name,
         kind="box",
-        parts=(Part("box", (sx / 2.0, sy / 2.0, sz / 2.0), (0.0, 0.0, sz / 2.0)),),
+        parts=(Part(Box((sx / 2.0, sy / 2.0, sz / 2.0)), (0.0, 0.0, sz / 2.0)),),
         rgba=tuple(rgba),
         mass=mass,
         feature_points=_features((0, 0, sz), (0, 0, sz / 2.0)),
@@ -234,7 +225,7 @@ def box(name: str, size: tuple[float, float, float], rgba: tuple[float, ...], ma
 def candle(name: str = "candle", radius: float = 0.014, height: float = 0.12, mass: float = 0.08) -> ObjectDescription:
     """A thin white candle: a cylinder with a short dark wick on top."""
     body = cylinder(name, radius, height, (0.95, 0.93, 0.85, 1.0), mass)
-    wick = Part("cylinder", (0.002, 0.006), (0.0, 0.0, height + 0.006))
+    wick = Part(Cylinder(0.002, 0.006), (0.0, 0.0, height + 0.006))
     return ObjectDescription(
         name=name,
         kind="candle",
@@ -256,11 +247,11 @@ def candle_holder(name: str = "holder", rgba: tuple[float, ...] = (0.72, 0.55, 0
     """
     cup_x, cup_floor, cup_radius = 0.04, 0.075, 0.024
     parts = [
-        Part("cylinder", (0.05, 0.008), (0.0, 0.0, 0.008)),
-        Part("cylinder", (0.008, 0.035), (cup_x, 0.0, 0.016 + 0.035)),
-        Part("cylinder", (cup_radius + 0.003, 0.004), (cup_x, 0.0, cup_floor - 0.004)),
+        Part(Cylinder(0.05, 0.008), (0.0, 0.0, 0.008)),
+        Part(Cylinder(0.008, 0.035), (cup_x, 0.0, 0.016 + 0.035)),
+        Part(Cylinder(cup_radius + 0.003, 0.004), (cup_x, 0.0, cup_floor - 0.004)),
         *[
-            Part(p.shape, p.size, (p.pos[0] + cup_x, p.pos[1], p.pos[2]), p.quat)
+            Part(p.shape, (p.pos[0] + cup_x, p.pos[1], p.pos[2]), p.quat)
             for p in ring(cup_radius + 0.0015, cup_floor - 0.008, cup_floor + 0.012, 0.003, segments=12)
         ],
     ]
@@ -279,7 +270,7 @@ def glass(name: str = "glass", radius: float = 0.035, height: float = 0.10,
           rgba: tuple[float, ...] = (0.6, 0.8, 0.95, 1.0), mass: float = 0.15) -> ObjectDescription:
     """A hollow open glass: a floor disc and a wall of boxes; top is the rim's centre."""
     wall = 0.004
-    floor = Part("cylinder", (radius, wall / 2.0), (0.0, 0.0, wall / 2.0))
+    floor = Part(Cylinder(radius, wall / 2.0), (0.0, 0.0, wall / 2.0))
     parts = (floor, *ring(radius - wall / 2.0, wall, height, wall))
     return ObjectDescription(
         name=name,
@@ -304,7 +295,7 @@ def bottle(name: str = "bottle", radius: float = 0.033, rgba: tuple[float, ...] 
     neck_radius = 0.014
     slope = math.atan2(radius - neck_radius, shoulder_top - body_top)
     parts = (
-        Part("cylinder", (radius, wall / 2.0), (0.0, 0.0, wall / 2.0)),
+        Part(Cylinder(radius, wall / 2.0), (0.0, 0.0, wall / 2.0)),
         # The body's wall reaches a wall's thickness into the shoulder: no seam between them.
         *ring(radius - wall / 2.0, wall, body_top + wall, wall),
         *ring((radius + neck_radius) / 2.0 - wall / 2.0, body_top, shoulder_top, wall, tilt=slope),

@@ -6,8 +6,8 @@ everything works on arrays of poses (metres, radians, seconds; world z up).
 
 Modules, in the order data flows through them:
 
-- `segmentation` (with `shapes`, `velocity`): hand-object correlation, eqs. (3)-(7),
-  cutting a tutor stream into demonstrations.
+- `segmentation` (with `velocity`; shapes from `tutelage.description.shapes`): hand-object
+  correlation, eqs. (3)-(7), cutting a tutor stream into demonstrations.
 - `demonstration`: the poses of linked objects L1, L2 over one demonstration.
 - `task_space_pool`: the 18 feature-point relations (and the tilt angle) and projection.
 - `dtw`: multi-dimensional DTW and normalisation onto a common time base.

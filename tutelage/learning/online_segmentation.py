@@ -23,8 +23,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from tutelage.description.shapes import Shape
 from tutelage.learning.segmentation import BodyTrack, SegmentationParams, hand_object_correlation
-from tutelage.learning.shapes import Shape
 
 
 @dataclass(frozen=True)

@@ -9,9 +9,10 @@ For a hand and an object the correlation
     v_i = v_ia + w_i x r_i                                             (7)
 
 is evaluated at every sample, with zeta the logistic sigmoid of eq. (1). p1, p2 are
-the closest points of the hand and object shapes (computed by coal on the sphere-swept
-shape approximations of `tutelage.learning.shapes`, clipped at zero distance when the
-shapes interpenetrate, as a grasping hand does); r_i = p_i - (origin of body i), and
+the closest points of the hand and object shapes (computed by coal on the shapes of
+`tutelage.description.shapes`: spheres and capsules, the paper's swept-sphere volumes,
+and cylinders and boxes; clipped at zero distance when the shapes interpenetrate, as a
+grasping hand does); r_i = p_i - (origin of body i), and
 v_ia, w_i are the smoothed linear and angular velocities of body i
 (`tutelage.learning.velocity`). Using the velocities of the closest points rather
 than of the body origins makes the result independent of the shapes: a hand turning
@@ -32,7 +33,7 @@ import coal
 import numpy as np
 from scipy.special import expit
 
-from tutelage.learning.shapes import Shape, to_coal
+from tutelage.description.shapes import Shape, require_shape, to_coal
 from tutelage.learning.validation import finite_array, increasing_times, positive, rotation_array
 from tutelage.learning.velocity import body_velocities
 
@@ -125,7 +126,7 @@ def correlation(
 def _checked_track(track: BodyTrack, count: int) -> tuple[np.ndarray, np.ndarray, coal.ShapeBase]:
     positions = finite_array(f"{track.name}.positions", track.positions, (count, 3))
     rotations = rotation_array(f"{track.name}.rotations", track.rotations, count)
-    return positions, rotations, to_coal(track.shape)
+    return positions, rotations, to_coal(require_shape(track.shape, f"{track.name}.shape"))
 
 
 def closest_points(times: np.ndarray, first: BodyTrack, second: BodyTrack) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

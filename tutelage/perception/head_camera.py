@@ -301,11 +301,11 @@ class HeadCamera:
         """Depths at which the ray origin + d * ray enters the POM's static boxes (the table)."""
         depths = []
         for element in self.pom.static.values():
-            if element.part.shape != "box":
+            if element.part.shape.kind != "box":
                 continue
             local_origin = element.pose[:3, :3].T @ (origin - element.pose[:3, 3])
             local_ray = element.pose[:3, :3].T @ ray
-            half = np.asarray(element.part.size)
+            half = np.asarray(element.part.shape.size)
             with np.errstate(divide="ignore", invalid="ignore"):
                 t1, t2 = (-half - local_origin) / local_ray, (half - local_origin) / local_ray
             near, far = np.nanmax(np.minimum(t1, t2)), np.nanmin(np.maximum(t1, t2))

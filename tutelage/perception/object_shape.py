@@ -10,7 +10,8 @@ import math
 
 import numpy as np
 
-from tutelage.description.objects import SHAPES, ObjectDescription, Part
+from tutelage.description.objects import ObjectDescription, Part
+from tutelage.description.shapes import SHAPES
 
 #: Points on each circle of a cylinder's or capsule's outline.
 _RIM_POINTS = 24
@@ -38,15 +39,16 @@ def _rim(radius: float, z: float) -> np.ndarray:
 
 def part_outline(part: Part) -> np.ndarray:
     """Points (M, 3) in the object frame whose convex hull is (close to) the part."""
-    if part.shape == "box":
+    kind, size = part.shape.kind, part.shape.size
+    if kind == "box":
         return part.corners()
-    if part.shape == "cylinder":
-        r, h = part.size
+    if kind == "cylinder":
+        r, h = size
         local = np.vstack([_rim(r, -h), _rim(r, h)])
-    elif part.shape == "sphere":
-        local = _sphere_points(part.size[0])
+    elif kind == "sphere":
+        local = _sphere_points(size[0])
     else:
-        r, h = part.size
+        r, h = size
         ball = _sphere_points(r)
         local = np.vstack([ball + [0.0, 0.0, -h], ball + [0.0, 0.0, h]])
     return local @ part.rotation().T + np.asarray(part.pos)
@@ -79,11 +81,11 @@ class ObjectShape:
         self._rotations = np.array([p.rotation() for p in parts])
         self._positions = np.array([p.pos for p in parts], dtype=float)
         self._groups = {
-            shape: np.array([i for i, p in enumerate(parts) if p.shape == shape])
+            shape: np.array([i for i, p in enumerate(parts) if p.shape.kind == shape])
             for shape in SHAPES
-            if any(p.shape == shape for p in parts)
+            if any(p.shape.kind == shape for p in parts)
         }
-        self._sizes = np.array([list(p.size) + [0.0] * (3 - len(p.size)) for p in parts])
+        self._sizes = np.array([list(p.shape.size) + [0.0] * (3 - len(p.shape.size)) for p in parts])
         self.outlines = [part_outline(p) for p in parts]
         self.center = np.asarray(description.feature_point("center"), dtype=float)
         outline = np.vstack(self.outlines)

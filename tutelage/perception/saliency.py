@@ -185,8 +185,8 @@ class Saliency:
         pose = self.pom.pose(name)
         local = pose[:3, :3].T @ (hand - pose[:3, 3])
         proxy = self.pom.description(name).proxy
-        radial = max(0.0, math.hypot(local[0], local[1]) - proxy.size[0])
-        low, high = proxy.pos[2] - proxy.size[1], proxy.pos[2] + proxy.size[1]
+        radial = max(0.0, math.hypot(local[0], local[1]) - proxy.shape.size[0])
+        low, high = proxy.pos[2] - proxy.shape.size[1], proxy.pos[2] + proxy.shape.size[1]
         vertical = max(0.0, low - local[2], local[2] - high)
         return max(0.0, math.hypot(radial, vertical) - PALM_HALF_THICKNESS)
 

@@ -213,7 +213,7 @@ def _approach(view: TutorView, obj: str, side: str, style: Style) -> tuple[np.nd
     towards[2] = 0.0
     towards /= np.linalg.norm(towards)
     preferred = np.array([0.0, 1.0 if side == "right" else -1.0, 0.0]) + 0.4 * towards
-    radius = view.object_description(obj).proxy.size[0]
+    radius = view.object_description(obj).proxy.shape.size[0]
     others = [view.object_position(n) for n in view.objects() if n != obj]
     for turn in sorted(np.radians(np.arange(-100, 101, 10)), key=abs):
         c, s = math.cos(style.approach + turn), math.sin(style.approach + turn)
@@ -255,7 +255,7 @@ def _reach_and_grasp(view: TutorView, obj: str, side: str, style: Style) -> list
         direction, fingers = _approach(view, obj, side, style)
         height = description.grasp.height if description.grasp else 0.6 * description.height
         centre = view.object_position(obj) + view.object_rotation(obj) @ np.array([0.0, 0.0, height])
-        palm = centre + direction * (description.proxy.size[0] + 0.035)
+        palm = centre + direction * (description.proxy.shape.size[0] + 0.035)
         approach, orientation = palm + direction * 0.08 + [0.0, 0.0, 0.04], Level(tuple(fingers))
     else:
         palm = _top_of(view, obj) + [style.offset[0], style.offset[1], 0.027]
@@ -359,7 +359,7 @@ class Tap(Gesture):
         description = view.object_description(self.object)
         direction, fingers = _approach(view, self.object, side, style)
         centre = view.object_position(self.object) + [0.0, 0.0, 0.5 * description.height]
-        touch = centre + direction * (description.proxy.size[0] + 0.015)
+        touch = centre + direction * (description.proxy.shape.size[0] + 0.015)
         away = touch + direction * 0.07
         frames = _from_rest(view, side, style)
         frames.append(

@@ -127,7 +127,8 @@ def place(
 def _footprint(obj: ObjectDescription) -> float:
     """Radius [m] of the circle on the table that the object covers."""
     proxy = obj.proxy
-    return proxy.size[0] if proxy.shape != "box" else float(np.hypot(*proxy.size[:2]))
+    size = proxy.shape.size
+    return size[0] if proxy.shape.kind != "box" else float(np.hypot(*size[:2]))
 
 
 def stacking_scene(seed: int) -> SceneDescription:

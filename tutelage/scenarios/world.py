@@ -197,7 +197,7 @@ class World:
         palm = self.tutor_site_pose(arm.palm).position
         pose = self.object_pose(name)
         local = pose.rotation.T @ (palm - pose.position)
-        radial = max(0.0, math.hypot(local[0], local[1]) - obj.proxy.size[0])
+        radial = max(0.0, math.hypot(local[0], local[1]) - obj.proxy.shape.size[0])
         if radial > reach or not -reach < local[2] < obj.height + reach:
             raise ValueError(f"the tutor's {side} palm is {radial:.3f} m from {name!r}: out of reach for a grasp")
         self._switch_weld(key, tutor.world_prefix + arm.hand_body, name, on=True)
@@ -269,7 +269,7 @@ class World:
         pose = self.object_pose(container)
         obj = self.scene.object(container)
         local = (self.grain_positions() - pose.position) @ pose.rotation
-        inside = (np.hypot(local[:, 0], local[:, 1]) < obj.proxy.size[0]) & (local[:, 2] > 0.0)
+        inside = (np.hypot(local[:, 0], local[:, 1]) < obj.proxy.shape.size[0]) & (local[:, 2] > 0.0)
         return int(np.count_nonzero(inside & (local[:, 2] < obj.feature_point("top")[2])))
 
     def render(self, camera: str, width: int = 320, height: int = 240) -> tuple[np.ndarray, np.ndarray]:
@@ -484,10 +484,10 @@ def _add_object(world: mujoco.MjsBody, obj: ObjectDescription, position: tuple[f
     body = world.add_body(name=obj.name, pos=list(position), quat=[math.cos(yaw / 2), 0, 0, math.sin(yaw / 2)])
     body.add_freejoint(name=f"{obj.name}:free")
     for i, (part, mass) in enumerate(zip(obj.parts, obj.part_masses())):
-        size = list(part.size) + [0.0] * (3 - len(part.size))
+        size = list(part.shape.size) + [0.0] * (3 - len(part.shape.size))
         body.add_geom(
             name=f"{obj.name}:{i}",
-            type=_GEOM_TYPES[part.shape],
+            type=_GEOM_TYPES[part.shape.kind],
             size=size,
             pos=list(part.pos),
             quat=list(part.quat),

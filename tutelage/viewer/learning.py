@@ -24,10 +24,9 @@ from tutelage.viewer.run_record import RunRecord, Sample, pose_matrix
 from tutelage.viewer.meshes import ellipsoid_mesh, tube_mesh
 from tutelage.viewer.panels import HtmlPanel, Panel, View, bars_html
 from tutelage.viewer.recorder import object_from_document
-from tutelage.description.objects import Part
 from tutelage.learning import BodyTrack, LearnedSkill, SegmentationParams, learn_skill
 from tutelage.learning.segmentation import hand_object_correlation, threshold_segments
-from tutelage.learning.shapes import Box, Capsule, Cylinder, Shape, Sphere
+from tutelage.description.shapes import Shape, Sphere
 from tutelage.learning.task_space_pool import TaskSpace
 
 EARLY, LATE = np.array([40, 90, 220]), np.array([240, 140, 30])
@@ -130,17 +129,6 @@ class PoolPanel(HtmlPanel):
         return "".join(parts)
 
 
-def _shape(part: Part) -> Shape:
-    """The segmentation's swept-sphere shape for a proxy part (centred on the part's frame)."""
-    if part.shape == "cylinder":
-        return Cylinder(part.size[0], 2.0 * part.size[1])
-    if part.shape == "capsule":
-        return Capsule(part.size[0], 2.0 * part.size[1])
-    if part.shape == "sphere":
-        return Sphere(part.size[0])
-    return Box(tuple(part.size))
-
-
 def _track(name: str, shape: Shape, rows: np.ndarray, offset: np.ndarray) -> BodyTrack:
     """A body track from recorded (N, 7) poses, each composed with the body's `offset` (4, 4)."""
     poses = np.array([pose_matrix(row) @ offset for row in rows])
@@ -168,9 +156,7 @@ def correlations(record: RunRecord, params: SegmentationParams = SegmentationPar
     out = {}
     for obj_name, description in objects.items():
         proxy = description.proxy
-        offset = np.eye(4)
-        offset[:3, :3], offset[:3, 3] = proxy.rotation(), proxy.pos
-        obj = _track(obj_name, _shape(proxy), series[obj_name][: len(known)][known], offset)
+        obj = _track(obj_name, proxy.shape, series[obj_name][: len(known)][known], proxy.pose())
         for hand_name, frame in hands.items():
             hand = _track(hand_name, Sphere(HAND_RADIUS), series[frame][: len(known)][known], np.eye(4))
             out[f"{hand_name} ~ {obj_name}"] = hand_object_correlation(times, hand, obj, params).f

@@ -10,25 +10,26 @@ import numpy as np
 import trimesh
 
 from tutelage.description.objects import Part
+from tutelage.description.shapes import Box, Capsule, Cylinder, Shape, Sphere
+
+
+def shape_mesh(shape: Shape, sections: int = 24) -> trimesh.Trimesh:
+    """The surface of a shape in its own frame (centred, long axis along z)."""
+    if isinstance(shape, Box):
+        return trimesh.creation.box(extents=2.0 * np.asarray(shape.half_extents))
+    if isinstance(shape, Cylinder):
+        return trimesh.creation.cylinder(radius=shape.radius, height=2.0 * shape.half_length, sections=sections)
+    if isinstance(shape, Capsule):
+        return trimesh.creation.capsule(height=2.0 * shape.half_length, radius=shape.radius,
+                                        count=[sections, sections // 2])
+    if isinstance(shape, Sphere):
+        return trimesh.creation.icosphere(subdivisions=2, radius=shape.radius)
+    raise TypeError(f"cannot mesh a {type(shape).__name__}: expected a Sphere, Capsule, Cylinder or Box")
 
 
 def part_mesh(part: Part, sections: int = 24) -> trimesh.Trimesh:
     """The surface of one part, placed at its `pos` and `quat` in its parent frame."""
-    if part.shape == "box":
-        mesh = trimesh.creation.box(extents=2.0 * np.asarray(part.size))
-    elif part.shape == "cylinder":
-        mesh = trimesh.creation.cylinder(radius=part.size[0], height=2.0 * part.size[1], sections=sections)
-    elif part.shape == "capsule":
-        mesh = trimesh.creation.capsule(height=2.0 * part.size[1], radius=part.size[0], count=[sections, sections // 2])
-    elif part.shape == "sphere":
-        mesh = trimesh.creation.icosphere(subdivisions=2, radius=part.size[0])
-    else:
-        raise ValueError(f"cannot mesh a part of shape {part.shape!r}")
-    placement = np.eye(4)
-    placement[:3, :3] = part.rotation()
-    placement[:3, 3] = part.pos
-    mesh.apply_transform(placement)
-    return mesh
+    return shape_mesh(part.shape, sections).apply_transform(part.pose())
 
 
 def parts_mesh(parts: list[Part]) -> trimesh.Trimesh:

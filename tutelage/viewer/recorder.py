@@ -33,6 +33,7 @@ from scipy.spatial.transform import Rotation
 from tutelage.viewer.run_record import RecordedFrame, RunRecord
 from tutelage.description.objects import ObjectDescription, Part
 from tutelage.description.robot import RobotDescription
+from tutelage.description.shapes import from_coal, shape_from_size
 
 GAZE_TASK = re.compile(r"^gaze\((?P<camera>[^>]+)->(?P<target>.+)\)$")
 TUTOR_PREFIX = "tutor."
@@ -40,26 +41,20 @@ TUTOR_PREFIX = "tutor."
 
 def part_document(part: Part) -> dict[str, Any]:
     """A part as the run file's PART object."""
-    return {"shape": part.shape, "size": list(part.size), "pos": list(part.pos), "quat": list(part.quat)}
+    return {"shape": part.shape.kind, "size": list(part.shape.size), "pos": list(part.pos), "quat": list(part.quat)}
 
 
 def part_from_document(document: dict[str, Any]) -> Part:
     """The part of a run file's PART object."""
-    return Part(document["shape"], tuple(document["size"]), tuple(document["pos"]), tuple(document["quat"]))
+    shape = shape_from_size(document["shape"], document["size"], "run file PART")
+    return Part(shape, tuple(document["pos"]), tuple(document["quat"]))
 
 
 def _part_of(geometry: Any, placement: pin.SE3) -> Part:
     """A Pinocchio (coal) primitive at `placement` in its frame as a `Part`."""
     pos = tuple(float(c) for c in placement.translation)
     quat = tuple(float(c) for c in Rotation.from_matrix(placement.rotation).as_quat(scalar_first=True))
-    kind = type(geometry).__name__
-    if kind == "Box":
-        return Part("box", tuple(float(c) for c in geometry.halfSide), pos, quat)
-    if kind in ("Cylinder", "Capsule"):
-        return Part(kind.lower(), (float(geometry.radius), float(geometry.halfLength)), pos, quat)
-    if kind == "Sphere":
-        return Part("sphere", (float(geometry.radius),), pos, quat)
-    raise ValueError(f"the viewer cannot draw a {kind} geometry")
+    return Part(from_coal(geometry), pos, quat)
 
 
 def link_shapes(description: RobotDescription) -> list[dict[str, Any]]:
