@@ -70,21 +70,31 @@ class Sphere:
 
 
 @dataclass(frozen=True)
-class Capsule:
-    """A segment from z = -half_length to +half_length swept by a sphere of `radius` [m]."""
+class _Axial:
+    """What capsules and cylinders share: a `radius` [m] about the z axis, a `half_length` [m] along it."""
 
     radius: float
     half_length: float
-    kind: ClassVar[str] = "capsule"
 
     def __post_init__(self) -> None:
-        _length("Capsule", "radius", self.radius)
-        _length("Capsule", "half_length", self.half_length)
+        _length(type(self).__name__, "radius", self.radius)
+        _length(type(self).__name__, "half_length", self.half_length)
 
     @property
     def size(self) -> tuple[float, ...]:
         """MuJoCo's size: (radius, half_length)."""
         return (self.radius, self.half_length)
+
+    def bounding_capsule(self) -> tuple[np.ndarray, float, float]:
+        """A capsule containing the shape: unit axis (3,), half length and radius [m]."""
+        return np.array([0.0, 0.0, 1.0]), self.half_length, self.radius
+
+
+@dataclass(frozen=True)
+class Capsule(_Axial):
+    """A segment from z = -half_length to +half_length swept by a sphere of `radius` [m]."""
+
+    kind: ClassVar[str] = "capsule"
 
     def volume(self) -> float:
         """Volume [m^3]."""
@@ -95,27 +105,12 @@ class Capsule:
         tip = self.half_length + self.radius
         return np.vstack([_ring(self.radius, -tip), _ring(self.radius, tip)])
 
-    def bounding_capsule(self) -> tuple[np.ndarray, float, float]:
-        """The capsule itself: unit axis (3,), half length and radius [m]."""
-        return np.array([0.0, 0.0, 1.0]), self.half_length, self.radius
-
 
 @dataclass(frozen=True)
-class Cylinder:
+class Cylinder(_Axial):
     """A solid cylinder of `radius` from z = -half_length to +half_length [m]."""
 
-    radius: float
-    half_length: float
     kind: ClassVar[str] = "cylinder"
-
-    def __post_init__(self) -> None:
-        _length("Cylinder", "radius", self.radius)
-        _length("Cylinder", "half_length", self.half_length)
-
-    @property
-    def size(self) -> tuple[float, ...]:
-        """MuJoCo's size: (radius, half_length)."""
-        return (self.radius, self.half_length)
 
     def volume(self) -> float:
         """Volume [m^3]."""
@@ -124,10 +119,6 @@ class Cylinder:
     def hull_points(self) -> np.ndarray:
         """Points (32, 3) whose convex hull contains the cylinder: 16-gons circumscribing its end circles."""
         return np.vstack([_ring(self.radius, -self.half_length), _ring(self.radius, self.half_length)])
-
-    def bounding_capsule(self) -> tuple[np.ndarray, float, float]:
-        """A capsule containing the cylinder: unit axis (3,), half length and radius [m]."""
-        return np.array([0.0, 0.0, 1.0]), self.half_length, self.radius
 
 
 @dataclass(frozen=True)
