@@ -1,10 +1,11 @@
 """The `tutelage` command line, above every room.
 
-    tutelage run SCENARIO ...   headless, judged in the simulator (tutelage.architecture.cli)
-    tutelage view ...           live or replayed in the browser (tutelage.viewer.command)
+    tutelage run SCENARIO|FILE.toml ...   headless, judged in the simulator (tutelage.architecture.cli)
+    tutelage view ...                     live or replayed in the browser (tutelage.viewer.command)
 
 It sits on top so that the loop (`architecture`) never imports the viewer: a run's
-`--record` recorder is made here and handed to the run as an observer.
+`--record` recorder is made here and handed to the run as an observer. Every bad
+value is one line on stderr and exit status 2, before anything runs.
 """
 
 from __future__ import annotations
@@ -16,25 +17,45 @@ from tutelage.architecture import cli as run_cli
 from tutelage.viewer import command as view_command
 
 
+class OneLineParser(argparse.ArgumentParser):
+    """An argument parser whose errors are one line (no usage block): `PROG: error: ... (see PROG --help)`."""
+
+    def error(self, message: str) -> None:  # type: ignore[override]
+        self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+
+
 def parser() -> argparse.ArgumentParser:
     """The whole command line's parser (imports neither viser nor the simulator)."""
-    top = argparse.ArgumentParser(prog="tutelage", description="Interactive imitation learning of object movement skills.")
+    top = OneLineParser(prog="tutelage", description="Interactive imitation learning of object movement skills.")
     commands = top.add_subparsers(dest="command", required=True)
-    run_cli.add_run_arguments(commands.add_parser("run", help="run a scenario headless"))
+    run_cli.add_run_arguments(commands.add_parser("run", help="run a scenario or play a tutor script, headless"))
     view_command.add_arguments(commands.add_parser("view", help="watch a run live or replayed in the browser"))
     return top
 
 
 def main(argv: list[str] | None = None) -> int:
     args = parser().parse_args(argv)
-    if args.command == "view":
-        return view_command.main(args)
+    try:
+        if args.command == "view":
+            return view_command.main(args)
+        return _run(args)
+    except run_cli.UsageError as error:
+        print(f"tutelage {args.command}: error: {error}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print(f"tutelage {args.command}: interrupted", file=sys.stderr)
+        return 130
+
+
+def _run(args: argparse.Namespace) -> int:
+    plan = run_cli.plan_run(args)
+    run_cli.check_run_outputs(args)
     recorder = None
     if args.record:
         from tutelage.viewer.recorder import RunRecorder
 
-        recorder = RunRecorder(args.scenario, run_cli.scenario_options(args))
-    status, result = run_cli.run_command(args, [recorder] if recorder is not None else [])
+        recorder = RunRecorder(plan.scenario.name, plan.options)
+    status, result = run_cli.run_command(args, plan, [recorder] if recorder is not None else [])
     if recorder is not None:
         recorder.finish(result)
         print(f"run recorded to {recorder.record.save(args.record)}")

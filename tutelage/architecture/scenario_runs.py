@@ -3,7 +3,8 @@
 To add a scenario, add one `Scenario` to `SCENARIOS`: its command-line options
 (beyond `--seed`), a runner that runs it to the end with the given observers on its
 session and returns its result (a JSON-ready dict with "success"), and a one-line
-summary of that result.
+summary of that result. `scenario_for` resolves what the command line names: a
+scenario of `SCENARIOS`, or a tutor script `FILE.toml` (the `SCRIPT` scenario).
 """
 
 from __future__ import annotations
@@ -18,16 +19,28 @@ Echo = Callable[[str], None] | None
 
 @dataclass(frozen=True)
 class Option:
-    """A scenario's command-line option `--NAME`: its choices and default.
+    """A scenario's command-line option `--NAME`.
 
-    `live_choices` are the choices for watching one live run (`tutelage view`), if
-    fewer than for `tutelage run`; the first is then the default.
+    Attributes:
+        choices: every value `tutelage run` accepts, with what it means.
+        default: the value when the option is not given.
+        help: what the option sets.
+        live_choices: the values for watching one live run (`tutelage view`), if
+            fewer than `choices`; the first is then the live default.
     """
 
-    choices: tuple[str, ...]
+    choices: dict[str, str]
     default: str
     help: str
     live_choices: tuple[str, ...] | None = None
+
+    def accepted(self, live: bool) -> tuple[str, ...]:
+        """The values accepted by `tutelage view` (`live`) or by `tutelage run`."""
+        return self.live_choices if live and self.live_choices else tuple(self.choices)
+
+    def default_for(self, live: bool) -> str:
+        """The value used when the option is not given."""
+        return self.live_choices[0] if live and self.live_choices else self.default
 
 
 @dataclass(frozen=True)
@@ -38,6 +51,8 @@ class Scenario:
     every option below, with `observers` called on its session after every control
     period and progress lines passed to `echo`; returns the run's result.
     summary(result): the verdict line printed at the end.
+    check(options): raises ValueError (one line, naming what is wrong) if the run
+    cannot start with these options; called before anything runs.
     """
 
     name: str
@@ -45,6 +60,11 @@ class Scenario:
     run: Callable[[dict[str, Any], Sequence[Observer], Echo], dict[str, Any]]
     summary: Callable[[dict[str, Any]], str]
     options: dict[str, Option] = field(default_factory=dict)
+    check: Callable[[dict[str, Any]], None] | None = None
+
+
+SENSORS = {"tracker": "the motion tracker", "camera": "the head camera"}
+"""How the robot can see objects and the tutor, and what each is."""
 
 
 def _run_stacking(options: dict[str, Any], observers: Sequence[Observer], echo: Echo) -> dict[str, Any]:
@@ -85,6 +105,24 @@ def _attention_summary(result: dict[str, Any]) -> str:
     return f"{verdict}: attention (seed {result['seed']}): " + "; ".join(parts)
 
 
+def _run_script(options: dict[str, Any], observers: Sequence[Observer], echo: Echo) -> dict[str, Any]:
+    from tutelage.architecture.script_run import run_script_file
+
+    return run_script_file(options["script"], options["sensor"], options["seed"], echo=echo, observers=observers)
+
+
+def _check_script(options: dict[str, Any]) -> None:
+    from tutelage.scenarios.tutor_script import load_script
+
+    load_script(options["script"], options["seed"])
+
+
+def _script_summary(result: dict[str, Any]) -> str:
+    from tutelage.architecture.script_run import script_summary
+
+    return script_summary(result)
+
+
 SCENARIOS: dict[str, Scenario] = {
     "stacking": Scenario(
         "stacking",
@@ -92,12 +130,14 @@ SCENARIOS: dict[str, Scenario] = {
         _run_stacking,
         _stacking_summary,
         {
-            "hands": Option(("one", "both"), "one", "one-handed or bimanual (stacking)"),
+            "hands": Option({"one": "one-handed", "both": "bimanual"}, "one", "how the robot stacks"),
             "tutor": Option(
-                ("none", "posture"),
+                {
+                    "none": "no tutor",
+                    "posture": "a tutor asks for the stacking by raising the left (one) or both hands",
+                },
                 "none",
-                "posture: a tutor asks for the stacking by raising the left (one) or both hands (stacking; "
-                "the default when watching it live)",
+                "who asks for the stacking",
                 live_choices=("posture", "none"),
             ),
         },
@@ -109,11 +149,49 @@ SCENARIOS: dict[str, Scenario] = {
         _attention_summary,
         {
             "sensor": Option(
-                ("both", "tracker", "camera"),
+                {"both": "each in turn (a recording records the first)", **SENSORS},
                 "both",
-                "how the robot sees (attention; 'both' runs each in turn, the recorded run is the first)",
-                live_choices=("tracker", "camera"),
+                "how the robot sees",
+                live_choices=tuple(SENSORS),
             )
         },
     ),
 }
+
+SCRIPT = Scenario(
+    "script",
+    "a tutor script (README: Teaching with a scripted tutor; pour_demo.toml is shipped) played while the robot watches",
+    _run_script,
+    _script_summary,
+    {"sensor": Option(dict(SENSORS), "tracker", "how the robot sees")},
+    check=_check_script,
+)
+"""The scenario of a tutor script file; its options also hold "script", the file's path."""
+
+
+def scenario_for(name: str) -> tuple[Scenario, dict[str, Any]]:
+    """The scenario the command line names, and the options the name fixes.
+
+    A name of `SCENARIOS` fixes none; a path ending in ".toml" is a tutor script:
+    the `SCRIPT` scenario with {"script": the file} (a bare file name that is no file
+    here may name a script shipped with tutelage, see `tutor_script.script_path`).
+
+    Raises:
+        ValueError: for anything else, naming what is accepted.
+    """
+    if name in SCENARIOS:
+        return SCENARIOS[name], {}
+    if name.endswith(".toml"):
+        from tutelage.scenarios.tutor_script import script_path
+
+        return SCRIPT, {"script": str(script_path(name))}
+    raise ValueError(f"unknown scenario {name!r}: give one of {', '.join(sorted(SCENARIOS))} or a tutor script FILE.toml")
+
+
+def title(scenario: Scenario) -> str:
+    """How the command line names `scenario`: its name, or FILE.toml for a script."""
+    return "FILE.toml" if scenario is SCRIPT else scenario.name
+
+
+ALL_SCENARIOS: tuple[Scenario, ...] = (*SCENARIOS.values(), SCRIPT)
+"""Every scenario the command line can name, the script last."""

@@ -12,6 +12,9 @@ The file format is TOML::
     # name = "red"
     # ...
 
+    [scene.contents]             # optional, with either: grains in containers
+    bottle = 10                  # (for a built-in scene, in place of its own)
+
     [[steps]]
     do = "tap"                   # a gesture (see tutelage.scenarios.gestures.GESTURES)
     object = "red"
@@ -34,19 +37,29 @@ from __future__ import annotations
 import types
 import typing
 from collections.abc import Callable
-from dataclasses import MISSING, dataclass, fields
+from dataclasses import MISSING, dataclass, fields, replace
 from pathlib import Path
 from typing import Any
 
 import tomllib
 
 from tutelage.scenarios.gestures import GESTURES, Gesture, Hide, PickAndPlace, Pour, RaiseHand, Show
-from tutelage.scenarios.scene import SceneDescription, attention_scene, scene_from_dict, stacking_scene
+from tutelage.scenarios.scene import (
+    SceneDescription,
+    attention_scene,
+    pouring_scene,
+    scene_from_dict,
+    stacking_scene,
+)
 
 SCENES: dict[str, Callable[[int], SceneDescription]] = {
     "stacking": stacking_scene,
     "attention": attention_scene,
+    "pouring": pouring_scene,
 }
+
+SHIPPED_SCRIPTS = Path(__file__).resolve().parents[1] / "scripts"
+"""The tutor scripts shipped with tutelage (package data), e.g. pour_demo.toml."""
 
 
 class ScriptError(ValueError):
@@ -71,6 +84,17 @@ class TutorScript:
         check_steps(self.scene, self.steps, self.where)
 
 
+def script_path(name: str | Path) -> Path:
+    """The file a script's name means: the path itself, or, for a bare file name that
+    names no file here, the shipped script of that name (`SHIPPED_SCRIPTS`) if there is one.
+    """
+    path = Path(name)
+    shipped = SHIPPED_SCRIPTS / path.name
+    if not path.exists() and path.name == str(name) and shipped.is_file():
+        return shipped
+    return path
+
+
 def load_script(path: str | Path, seed: int) -> TutorScript:
     """Read and check a tutor script file; the scene's random placements use `seed`.
 
@@ -82,6 +106,12 @@ def load_script(path: str | Path, seed: int) -> TutorScript:
         data = tomllib.loads(path.read_text(encoding="utf-8"))
     except FileNotFoundError:
         raise ScriptError(f"{path}: no such script file") from None
+    except IsADirectoryError:
+        raise ScriptError(f"{path}: is a folder, not a script file") from None
+    except OSError as error:
+        raise ScriptError(f"{path}: cannot read the script file: {error.strerror or error}") from None
+    except UnicodeDecodeError:
+        raise ScriptError(f"{path}: not a text file (UTF-8 TOML expected)") from None
     except tomllib.TOMLDecodeError as error:
         raise ScriptError(f"{path}: not valid TOML: {error}") from None
     return script_from_dict(data, seed, str(path))
@@ -141,17 +171,37 @@ def check_steps(scene: SceneDescription, steps: list[Gesture], where: str) -> No
 def _scene(data: Any, seed: int, where: str) -> SceneDescription:
     if not isinstance(data, dict):
         raise ScriptError(f"{where}: expected a [scene] table")
+    data = dict(data)
+    contents = data.pop("contents", None)
     if "builtin" in data:
         name = data["builtin"]
         if set(data) != {"builtin"}:
-            raise ScriptError(f"{where}: [scene] with 'builtin' takes no other fields, got {sorted(set(data) - {'builtin'})}")
+            raise ScriptError(
+                f"{where}: [scene] with 'builtin' takes only 'contents' besides, got {sorted(set(data) - {'builtin'})}"
+            )
         if name not in SCENES:
             raise ScriptError(f"{where}: [scene] field 'builtin' must be one of {sorted(SCENES)}, got {name!r}")
-        return SCENES[name](seed)
-    try:
-        return scene_from_dict(data, seed, f"{where} [scene]")
-    except ValueError as error:
-        raise ScriptError(str(error)) from None
+        scene = SCENES[name](seed)
+    else:
+        try:
+            scene = scene_from_dict(data, seed, f"{where} [scene]")
+        except ValueError as error:
+            raise ScriptError(str(error)) from None
+    return scene if contents is None else _filled(scene, contents, f"{where}: [scene.contents]")
+
+
+def _filled(scene: SceneDescription, contents: Any, at: str) -> SceneDescription:
+    """`scene` with the containers named in `contents` ({container: grains}) holding that many grains."""
+    if not isinstance(contents, dict):
+        raise ScriptError(f"{at} must be a table of container = number of grains, got {contents!r}")
+    for name, count in contents.items():
+        if name not in scene.objects:
+            raise ScriptError(f"{at}: unknown object {name!r}; the scene has {sorted(scene.objects)}")
+        if not scene.objects[name].container:
+            raise ScriptError(f"{at}: {name!r} is a {scene.objects[name].kind}, not a container")
+        if isinstance(count, bool) or not isinstance(count, int) or count < 0:
+            raise ScriptError(f"{at}: {name!r} must hold a whole number of grains >= 0, got {count!r}")
+    return replace(scene, contents={**scene.contents, **contents})
 
 
 def _gesture(entry: Any, number: int, where: str) -> Gesture:

@@ -10,66 +10,155 @@ Building the parser imports neither viser nor the simulator; `main` does.
 from __future__ import annotations
 
 import argparse
+import math
 import signal
+import socket
 import sys
 import time as wallclock
 
-from tutelage.architecture.scenario_runs import SCENARIOS
+from tutelage.architecture.cli import (
+    UsageError,
+    add_scenario_options,
+    check_output,
+    options_given,
+    plan_run,
+    scenario_help,
+    seed_value,
+)
+from tutelage.architecture.scenario_runs import ALL_SCENARIOS, SCENARIOS
 from tutelage.viewer.scenarios import LiveRun
+
+DEFAULT_PORT = 8080
+DEFAULT_SPEED = 1.0
+
+
+def port_value(text: str) -> int:
+    """argparse type of a port: 1-65535, or 0 for any free port."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be a port number 1-65535 (or 0: any free port), got {text!r}") from None
+    if not 0 <= value <= 65535:
+        raise argparse.ArgumentTypeError(f"must be a port number 1-65535 (or 0: any free port), got {value}")
+    return value
+
+
+def speed_value(text: str) -> float:
+    """argparse type of a speed: a finite number > 0 (times real time)."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be a number > 0 (times real time), got {text!r}") from None
+    if not (math.isfinite(value) and value > 0.0):
+        raise argparse.ArgumentTypeError(f"must be a number > 0 (times real time), got {text}")
+    return value
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """The `view` subcommand's arguments."""
-    parser.add_argument("scenario", nargs="?", choices=sorted(SCENARIOS), help="run this scenario live")
+    parser.add_argument("scenario", nargs="?", metavar="SCENARIO",
+                        help=f"run this live: {' | '.join(sorted(SCENARIOS))} | FILE.toml. {scenario_help()}")
     parser.add_argument("--replay", metavar="RUNFILE", help="replay a run file (tutelage run ... --record FILE)")
     parser.add_argument("--skill", metavar="SOURCE",
                         help="draw a learned skill: a NAME.skill.json file, or synthetic:stacking / synthetic:pouring")
-    parser.add_argument("--seed", type=int, default=0, help="seed of the scenario (and of a synthetic skill)")
-    parser.add_argument("--port", type=int, default=8080, help="port on 127.0.0.1 (the next free one if taken)")
-    parser.add_argument("--speed", type=float, default=1.0, help="live run speed, times real time")
-    parser.add_argument("--record", metavar="FILE", help="save the live run as a run file when it ends")
+    parser.add_argument("--seed", type=seed_value, default=None,
+                        help="seed (>= 0) of the live SCENARIO or of a synthetic skill; default 0")
+    parser.add_argument("--port", type=port_value, default=DEFAULT_PORT,
+                        help=f"port 1-65535 on 127.0.0.1, or 0 for any free port (the next free one if taken); default {DEFAULT_PORT}")
+    parser.add_argument("--speed", type=speed_value, default=None,
+                        help=f"live run speed (> 0), times real time; default {DEFAULT_SPEED:g}")
+    parser.add_argument("--record", metavar="FILE",
+                        help="save the live run as a run file when it ends (the folder must exist)")
     parser.add_argument("--plain-lighting", action="store_true",
                         help="no HDRI environment lighting (much faster in a browser without a GPU)")
-    options = {name: option for scenario in SCENARIOS.values() for name, option in scenario.options.items()}
-    for name, option in options.items():
-        choices = option.live_choices or option.choices
-        default = choices[0] if option.live_choices else option.default
-        parser.add_argument(f"--{name}", choices=choices, default=default, help=option.help)
+    add_scenario_options(parser, live=True)
+
+
+def check_arguments(args: argparse.Namespace) -> None:
+    """Check the `view` arguments before anything loads or serves.
+
+    Raises:
+        UsageError: one line naming the option that does not apply or cannot be used.
+    """
+    if args.scenario is not None and args.replay is not None:
+        raise UsageError("give either a SCENARIO or --replay RUNFILE, not both")
+    if args.scenario is None and args.replay is None and args.skill is None:
+        raise UsageError("give a SCENARIO to run live or --replay RUNFILE (or --skill SOURCE)")
+    if args.scenario is None:
+        live_only = options_given(args, ["speed", *sorted({n for s in ALL_SCENARIOS for n in s.options})])
+        live_only += ["--record"] if args.record is not None else []
+        if live_only:
+            verb = "applies" if len(live_only) == 1 else "apply"
+            raise UsageError(f"{', '.join(live_only)} {verb} to a live SCENARIO only, not to --replay or --skill")
+        if args.seed is not None and not (args.skill or "").startswith("synthetic:"):
+            raise UsageError("--seed applies to a live SCENARIO or a synthetic: skill only")
+    check_output(args.record, "--record")
+
+
+VISER_PORT_TRIES = 1000
+"""How many ports viser tries, up from the one asked, before its server thread gives up (and the viewer would wait forever)."""
+
+
+def port_to_ask(port: int) -> int:
+    """The port to hand viser for `--port port`: `port` itself, unless viser would not reach a free one from it.
+
+    A taken port is replaced by the next free one (viser tries `VISER_PORT_TRIES`);
+    past 65535, or after that many, its thread fails and the viewer would hang. So
+    the first free port is found here: asked for directly when viser would not get
+    there, an error when there is none.
+
+    Raises:
+        UsageError: if no port from `port` to 65535 is free on 127.0.0.1.
+    """
+    if port == 0:
+        return 0
+    for candidate in range(port, 65536):
+        with socket.socket() as probe:
+            probe.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)  # as the server binds
+            try:
+                probe.bind(("127.0.0.1", candidate))
+            except OSError:
+                continue
+        return port if candidate - port < VISER_PORT_TRIES else candidate
+    raise UsageError(f"--port {port}: no free port from {port} to 65535 on 127.0.0.1")
 
 
 def main(args: argparse.Namespace) -> int:
-    """Serve the viewer until Ctrl-C; returns the exit status (2 for bad input)."""
+    """Serve the viewer until Ctrl-C; returns the exit status.
+
+    Raises:
+        UsageError: for bad input, before anything is served.
+    """
+    check_arguments(args)
+    port = port_to_ask(args.port)
+    seed = 0 if args.seed is None else args.seed
+    plan = None
+    if args.scenario is not None:
+        args.seed = seed
+        plan = plan_run(args, live=True)
+
     import numpy as np
 
-    from tutelage.viewer.run_record import RunFileError, RunRecord, load_run
     from tutelage.viewer.learning import load_skill_source
     from tutelage.viewer.recorder import RunRecorder
+    from tutelage.viewer.run_record import RunFileError, RunRecord, load_run
 
-    if args.scenario is not None and args.replay is not None:
-        print("error: give either a SCENARIO or --replay RUNFILE, not both", file=sys.stderr)
-        return 2
-    if args.scenario is None and args.replay is None and args.skill is None:
-        print("error: give a SCENARIO to run live or --replay RUNFILE (or --skill SOURCE)", file=sys.stderr)
-        return 2
     try:
-        skill = load_skill_source(args.skill, args.seed) if args.skill else None
+        skill = load_skill_source(args.skill, seed) if args.skill else None
         record = load_run(args.replay) if args.replay else None
     except (RunFileError, ValueError, OSError) as error:
-        print(f"error: {error}", file=sys.stderr)
-        return 2
+        raise UsageError(str(error)) from None
     live = None
-    if args.scenario is not None:
-        scenario = SCENARIOS[args.scenario]
-        options = {"seed": args.seed, **{name: getattr(args, name) for name in scenario.options}}
-        recorder = RunRecorder(scenario.name, options)
+    if plan is not None:
+        recorder = RunRecorder(plan.scenario.name, plan.options)
         record = recorder.record
-        live = LiveRun(scenario, options, recorder, speed=args.speed)
+        live = LiveRun(plan.scenario, plan.options, recorder, speed=args.speed or DEFAULT_SPEED)
     elif record is None:
         record = RunRecord("skill", {"source": args.skill}, rate_hz=1.0)
         record.add_sample(0.0, [], np.zeros((0, 4, 4)), {})
     from tutelage.viewer.app import Viewer
 
-    viewer = Viewer(record, live=live is not None, port=args.port, skill=skill, environment_map=not args.plain_lighting)
+    viewer = Viewer(record, live=live is not None, port=port, skill=skill, environment_map=not args.plain_lighting)
     print(viewer.address_message(), flush=True)
     signal.signal(signal.SIGTERM, _interrupt)  # `kill` stops it like Ctrl-C (saving --record)
     if live is not None:
