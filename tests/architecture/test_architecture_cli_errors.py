@@ -136,8 +136,12 @@ def test_a_bad_script_names_the_file_step_and_field(tmp_path):
         ('[scene]\nbuiltin = "pouring"\n[scene.contents]\nglass = -2\n', "[scene.contents]: 'glass' must hold a whole number of grains >= 0"),
         ('[scene]\nbuiltin = "pouring"\n', "expected at least one [[steps]] entry"),
         (b"\xff\xfe\x00", "not a text file"),
+        ('[scene.table]\nheight = "high"\n[[scene.objects]]\nkind = "glass"\nname = "g"\nat = [0.4, 0.1]\n'
+         '[[steps]]\ndo = "wait"\nseconds = 1\n', "[scene.table]: field 'height' must be a length > 0"),
+        ('[scene]\nbuiltin = "pouring"\n[[steps]]\ndo = "pour"\nobject = "bottle"\ninto = "bottle"\n',
+         "step 1 (pour): field 'into': a container cannot pour into itself"),
     ],
-    ids=["syntax", "negative grains", "no steps", "binary"],
+    ids=["syntax", "negative grains", "no steps", "binary", "table height", "pour into itself"],
 )
 def test_a_bad_script_file_is_a_one_line_error(tmp_path, content, expected):
     script = tmp_path / "teach.toml"

@@ -154,6 +154,8 @@ def check_steps(scene: SceneDescription, steps: list[Gesture], where: str) -> No
         if isinstance(step, PickAndPlace) and step.onto == step.object:
             raise ScriptError(f"{at}: field 'onto': an object cannot be put onto itself")
         if isinstance(step, Pour):
+            if step.into == step.object:
+                raise ScriptError(f"{at}: field 'into': a container cannot pour into itself")
             for field_name in ("object", "into"):
                 obj = scene.object(getattr(step, field_name))
                 if not obj.container:
@@ -183,11 +185,30 @@ def _scene(data: Any, seed: int, where: str) -> SceneDescription:
             raise ScriptError(f"{where}: [scene] field 'builtin' must be one of {sorted(SCENES)}, got {name!r}")
         scene = SCENES[name](seed)
     else:
+        _check_table(data.get("table", {}), f"{where}: [scene.table]")
         try:
             scene = scene_from_dict(data, seed, f"{where} [scene]")
         except ValueError as error:
             raise ScriptError(str(error)) from None
     return scene if contents is None else _filled(scene, contents, f"{where}: [scene.contents]")
+
+
+def _check_table(table: Any, at: str) -> None:
+    """The table's fields, if given, have the types `Table` takes: center [x, y], size [x, y] > 0, height > 0 [m]."""
+    if not isinstance(table, dict):
+        raise ScriptError(f"{at} must be a table with center, size, height; got {table!r}")
+    for name, value in table.items():
+        pair = isinstance(value, list) and len(value) == 2 and all(_is_number(c) for c in value)
+        if name == "center" and not pair:
+            raise ScriptError(f"{at}: field 'center' must be [x, y] in metres, got {value!r}")
+        if name == "size" and not (pair and min(value) > 0):
+            raise ScriptError(f"{at}: field 'size' must be [x, y], two lengths > 0 in metres, got {value!r}")
+        if name == "height" and not (_is_number(value) and value > 0):
+            raise ScriptError(f"{at}: field 'height' must be a length > 0 in metres, got {value!r}")
+
+
+def _is_number(value: Any) -> bool:
+    return isinstance(value, (int, float)) and not isinstance(value, bool)
 
 
 def _filled(scene: SceneDescription, contents: Any, at: str) -> SceneDescription:
@@ -235,13 +256,13 @@ def _value(value: Any, hint: Any, at: str) -> Any:
             raise ScriptError(f"{at} must be a non-empty string, got {value!r}")
         return value
     if expected in (int, float):
-        if isinstance(value, bool) or not isinstance(value, (int, float)) or value <= 0:
+        if not _is_number(value) or value <= 0:
             raise ScriptError(f"{at} must be a positive number, got {value!r}")
         if expected is int and not float(value).is_integer():
             raise ScriptError(f"{at} must be a whole number, got {value!r}")
         return expected(value)
     if typing.get_origin(expected) is tuple:
-        if not (isinstance(value, list) and len(value) == 2 and all(isinstance(c, (int, float)) for c in value)):
+        if not (isinstance(value, list) and len(value) == 2 and all(_is_number(c) for c in value)):
             raise ScriptError(f"{at} must be [x, y] in metres, got {value!r}")
         return (float(value[0]), float(value[1]))
     raise ScriptError(f"{at}: cannot read a value of type {expected}")
