@@ -1,43 +1,45 @@
-"""Recorded runs shared by the viewer tests, and a stand-in for the parts of the mind still to come.
+"""Recorded runs shared by the viewer tests.
 
-The attention run gives real saliency, linked objects, gaze point, postures and the
-tutor in the POM. `stand_in_mind` plays what no session has yet: the head camera's
-last processed frame (`perception.objects.last_frame`) and the state chart's active
-states (`session.active_states`), the interfaces the recorder reads when present.
+The attention run with the head camera gives real saliency, linked objects, gaze
+point, the tutor in the POM and the camera's processed frames
+(`session.perception.objects.last_frame`, a `HeadCamera`'s `CameraFrame`), which the
+recorder samples. No session has a state chart yet (`session.active_states`): its
+panel gets its test with the chart.
 """
 
-from types import SimpleNamespace
+from dataclasses import dataclass
 
-import numpy as np
 import pytest
 
 from tutelage.architecture.attention_run import attention_script, run_attention
 from tutelage.architecture.stacking_run import run_scripted_stacking
+from tutelage.perception.head_camera import CameraFrame
 from tutelage.viewer.recorder import RunRecorder
+from tutelage.viewer.run_record import RunRecord
 from tutelage.viewer.scenarios import StopRun
 
-CAMERA_SHAPE = (240, 320, 3)
 ATTENTION_UNTIL = 9.0
 """Simulated seconds of the attention run recorded for the tests (the tap on red is over by then)."""
 
 
-def stand_in_mind(session) -> None:
-    """Session observer: a camera frame with one detection, and the state chart's active states.
+@dataclass(frozen=True)
+class MindRun:
+    """A recorded attention run and the head camera's frames the recorder took, by time [s]."""
 
-    The frame has the fields of `tutelage.perception.head_camera.CameraFrame` the recorder reads.
-    """
-    t = session.ctx.time
-    session.active_states = ["interaction", "attend"] if t >= 0.5 else ["interaction"]
-    image = np.full(CAMERA_SHAPE, 40, dtype=np.uint8)
-    image[100:160, 140:180] = (220, 30, 30)
-    detection = SimpleNamespace(label="red", bbox=(140, 100, 40, 60), centroid=(159.5, 129.5))
-    session.perception.objects.last_frame = SimpleNamespace(time=t, rgb=image, detections=[detection])
+    record: RunRecord
+    frames: dict[float, CameraFrame]
 
 
-@pytest.fixture(scope="session")
-def mind_stand_in():
-    """The observer `stand_in_mind`, for tests that run their own session."""
-    return stand_in_mind
+class CameraFrames:
+    """Session observer: keeps every frame the session's head camera processed, by its time."""
+
+    def __init__(self) -> None:
+        self.frames: dict[float, CameraFrame] = {}
+
+    def __call__(self, session) -> None:
+        frame = session.perception.objects.last_frame
+        if frame is not None:
+            self.frames[frame.time] = frame
 
 
 @pytest.fixture(scope="session")
@@ -49,15 +51,23 @@ def stacking_record():
 
 
 @pytest.fixture(scope="session")
-def mind_record():
-    """The first seconds of the attention run (tracker, seed 0) with the stand-in camera and states."""
-    recorder = RunRecorder("attention", {"sensor": "tracker", "seed": 0})
+def mind_run() -> MindRun:
+    """The first seconds of the attention run (head camera, seed 0), recorded, with the frames recorded."""
+    recorder = RunRecorder("attention", {"sensor": "camera", "seed": 0})
+    camera = CameraFrames()
 
     def stop(session) -> None:
         if session.ctx.time >= ATTENTION_UNTIL:
             raise StopRun
 
     with pytest.raises(StopRun):
-        run_attention(attention_script(0), "tracker", 0, echo=None, observers=[stand_in_mind, recorder, stop])
+        run_attention(attention_script(0), "camera", 0, echo=None, observers=[camera, recorder, stop])
     recorder.finish(None)
-    return recorder.record
+    record = recorder.record
+    return MindRun(record, {frame.time: camera.frames[frame.time] for frame in record.camera})
+
+
+@pytest.fixture(scope="session")
+def mind_record(mind_run) -> RunRecord:
+    """The recorded attention run of `mind_run`."""
+    return mind_run.record

@@ -7,6 +7,7 @@ import pytest
 
 from tutelage.viewer.app import Viewer
 from tutelage.viewer.learning import load_skill_source
+from tutelage.viewer.panels import draw_detections
 
 
 @pytest.fixture
@@ -56,16 +57,23 @@ def test_scene_follows_the_pom_and_the_body_schema(viewer_of, stacking_record):
 def test_panels_of_the_mind_appear_with_their_data(viewer_of, mind_record):
     viewer = viewer_of(mind_record, skill=load_skill_source("synthetic:stacking"))
     sample = _show(viewer, 8.0)
-    assert _folders(viewer) == ["Saliency", "Head camera", "Memory (POM)", "State chart", "Active tasks",
+    assert _folders(viewer) == ["Saliency", "Head camera", "Memory (POM)", "Active tasks",
                                 "Progress log", "Task-space pool (eq. 8)", "Segmentation f(t)"]
     panels = {p.title: p for p in viewer.panels.panels}
     saliency = panels["Saliency"]._content
     assert saliency.index(">red<") < saliency.index(">green<") < saliency.index(">blue<")
     target = sample.state["attention"]["target"]
     assert "L1 = red, L2 = green" in saliency and f"on {target}" in saliency
-    assert "attend" in panels["State chart"]._content
+    frame = mind_record.camera_at(sample.time)
+    assert sample.time - 0.2 < frame.time <= sample.time, "the camera's last frame at the shown time"
     image = panels["Head camera"]._image.image
-    assert image.shape == (240, 320, 3) and (image[100, 140:180] == (255, 255, 0)).all(), "the box is drawn"
+    np.testing.assert_array_equal(image, draw_detections(frame))
+    labels = [d["label"] for d in frame.detections]
+    assert labels == ["red", "green", "blue", "left_hand", "right_hand"]
+    assert f"detected: {', '.join(labels)}" in panels["Head camera"]._caption.content
+    for detection in frame.detections:  # each box's top edge is drawn over the session's frame
+        x0, y0, width, _ = detection["bbox"]
+        assert (image[y0, x0 : x0 + width] == (255, 255, 0)).all(), detection["label"]
     handles = viewer.painter.handles
     assert handles["/objects/red/label"].text == "red · L1" and handles["/objects/blue/label"].text == "blue"
     np.testing.assert_allclose(handles["/gaze/point"].position, sample.position("gaze.point"), atol=1e-6)

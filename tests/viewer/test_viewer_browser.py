@@ -1,20 +1,21 @@
 """The viewer in a real browser: headless Chromium driven over the DevTools protocol.
 
-The live attention run (tracker: the tutor taps, shakes, points; the robot attends),
-with the stand-in camera frames and state chart of conftest.py and a skill learned
-from synthesised demonstrations, is served on a free loopback port and opened in two
-browser windows (tabs of one window would be throttled in the background). The test
-waits for the panels, closes one window and checks that the run and the other window
-go on, pauses and steps back with the page's buttons, shows the still scene at 1 s and
-reads the panels' text and the scene tree from the page and checks the screenshot's
-3-D canvas (not blank, the red and green objects in it), then returns to the live end. The screenshots stay in the test's temporary directory
-(their paths are printed).
+The live attention run (head camera: the tutor taps, shakes, points; the robot
+attends) with a skill learned from synthesised demonstrations is served on a loopback
+port the server binds itself (port 0) and opened in two browser windows of Chromium,
+whose DevTools port is likewise chosen by Chromium (tabs of one window would be
+throttled in the background). The test waits for the panels, closes one window and
+checks that the run and the other window go on, pauses and steps back with the page's
+buttons, shows the still scene at 1 s and reads the panels' text (the camera panel's
+caption names the session's own detections) and the scene tree from the page and checks
+the screenshot's 3-D canvas (not blank, the red and green objects in it), then returns
+to the live end. Every wait is on a condition, with a bound. The screenshots stay in
+the test's temporary directory (their paths are printed).
 """
 
 import base64
 import json
 import shutil
-import socket
 import subprocess
 import time
 import urllib.request
@@ -24,7 +25,7 @@ import numpy as np
 import pytest
 from websockets.sync.client import connect
 
-from tutelage.architecture.scenario_runs import SCENARIOS, Scenario
+from tutelage.architecture.scenario_runs import SCENARIOS
 from tutelage.viewer.app import Viewer
 from tutelage.viewer.learning import load_skill_source
 from tutelage.viewer.recorder import RunRecorder
@@ -36,14 +37,22 @@ pytestmark = [
     pytest.mark.skipif(CHROMIUM is None, reason="Debian's chromium is not installed (.ci/run installs it)"),
 ]
 WIDTH, HEIGHT = 1280, 860
-PANELS = ["Playback", "Saliency", "Head camera", "Memory (POM)", "State chart", "Active tasks", "Progress log",
+PANELS = ["Playback", "Saliency", "Head camera", "Memory (POM)", "Active tasks", "Progress log",
           "Task-space pool (eq. 8)", "Segmentation f(t)"]
+RUN_GOES_ON = 20
+"""Samples (1 s of simulated time at 20 Hz) the run must record after a tab closed."""
 
 
-def _free_port() -> int:
-    with socket.socket() as probe:
-        probe.bind(("127.0.0.1", 0))
-        return probe.getsockname()[1]
+def wait_until(predicate, what: str, timeout: float = 45.0, poll: float = 0.1):
+    """`predicate()`'s first truthy value, polled until `timeout` [s] of wall time; else an AssertionError."""
+    deadline = time.monotonic() + timeout
+    while True:
+        value = predicate()
+        if value:
+            return value
+        if time.monotonic() > deadline:
+            raise AssertionError(f"timed out after {timeout:.0f} s waiting for {what}")
+        time.sleep(poll)
 
 
 class Tab:
@@ -75,13 +84,10 @@ class Tab:
         return self.evaluate("(() => { const root = document.getElementById('root'); return root ? root.textContent : ''; })()")
 
     def wait_for(self, predicate, what: str, timeout: float = 45.0):
-        deadline = time.monotonic() + timeout
-        while time.monotonic() < deadline:
-            value = predicate()
-            if value:
-                return value
-            time.sleep(0.25)
-        raise AssertionError(f"timed out after {timeout:.0f} s waiting for {what}; page text:\n{self.text()}")
+        try:
+            return wait_until(predicate, what, timeout, poll=0.25)
+        except AssertionError as error:
+            raise AssertionError(f"{error}; page text:\n{self.text()}") from None
 
     def click(self, label: str) -> None:
         clicked = self.evaluate(
@@ -100,27 +106,39 @@ class Tab:
 
 
 class Chromium:
-    """Headless Chromium with a fresh profile and DevTools on a loopback port."""
+    """Headless Chromium with a fresh profile and DevTools on a loopback port of its choosing.
+
+    With `--remote-debugging-port=0` Chromium binds a free port itself and writes it to
+    `DevToolsActivePort` in the profile (first line), so no other process can take it
+    between choosing and binding.
+    """
 
     def __init__(self, profile) -> None:
-        self.port = _free_port()
+        active_port = profile / "DevToolsActivePort"
         self.process = subprocess.Popen(
             [CHROMIUM, "--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking",
              "--disable-component-update", "--disable-sync", "--no-first-run",
              "--enable-unsafe-swiftshader",  # WebGL on the CPU (newer Chromium no longer falls back silently)
-             f"--user-data-dir={profile}", f"--remote-debugging-port={self.port}",
+             f"--user-data-dir={profile}", "--remote-debugging-port=0",
              "--remote-debugging-address=127.0.0.1", f"--window-size={WIDTH},{HEIGHT}", "about:blank"],
             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-        deadline = time.monotonic() + 30
-        while True:
-            try:
-                version = self._get("/json/version")
-                break
-            except OSError:
-                if time.monotonic() > deadline or self.process.poll() is not None:
-                    raise RuntimeError("chromium did not open its DevTools port") from None
-                time.sleep(0.1)
+        try:
+            self.port = wait_until(lambda: self._devtools_port(active_port), "chromium's DevTools port", 30.0)
+            version = self._get("/json/version")
+        except BaseException:
+            self._end_process()
+            raise
         self.browser = Tab({"id": "browser", "webSocketDebuggerUrl": version["webSocketDebuggerUrl"]})
+
+    def _devtools_port(self, active_port) -> int | None:
+        """The port in `active_port` once Chromium has written it; None before."""
+        if self.process.poll() is not None:
+            raise RuntimeError(f"chromium exited with status {self.process.returncode} before opening DevTools")
+        try:
+            first = active_port.read_text().splitlines()[0]
+        except (OSError, IndexError):
+            return None
+        return int(first) if first.isdigit() else None
 
     def _get(self, path: str):
         with urllib.request.urlopen(f"http://127.0.0.1:{self.port}{path}", timeout=10) as response:
@@ -139,6 +157,9 @@ class Chromium:
 
     def quit(self) -> None:
         self.browser.close()
+        self._end_process()
+
+    def _end_process(self) -> None:
         self.process.terminate()
         try:
             self.process.wait(timeout=10)
@@ -148,14 +169,11 @@ class Chromium:
 
 
 @pytest.fixture
-def live_viewer(mind_stand_in):
-    """The live attention run (tracker) with the stand-in camera and states and a synthetic skill, on a free port."""
-    attention = SCENARIOS["attention"]
-    with_mind = Scenario(attention.name, attention.help,
-                         lambda o, obs, echo: attention.run(o, [mind_stand_in, *obs], echo), attention.options)
-    options = {"sensor": "tracker", "seed": 0}
+def live_viewer():
+    """The live attention run (head camera) and a synthetic skill, served on a port the server binds (0)."""
+    options = {"sensor": "camera", "seed": 0}
     recorder = RunRecorder("attention", options)
-    live = LiveRun(with_mind, options, recorder, speed=1.0, echo=None)
+    live = LiveRun(SCENARIOS["attention"], options, recorder, speed=1.0, echo=None)
     # software WebGL: plain lighting (the HDRI environment stalls it for seconds) and 10 scene updates a second
     viewer = Viewer(recorder.record, live=True, port=0, skill=load_skill_source("synthetic:stacking"), fps=10.0,
                     environment_map=False)
@@ -185,6 +203,21 @@ def _canvas_checks(image: np.ndarray) -> dict:
     }
 
 
+def _still_canvas(tab: Tab, path, timeout: float = 30.0) -> dict:
+    """The `_canvas_checks` of screenshots of a still page until it is drawn with red and green, or `timeout` [s].
+
+    The software renderer takes seconds to draw a still scene on a loaded machine; the
+    last screenshot stays at `path`.
+    """
+    deadline = time.monotonic() + timeout
+    while True:
+        checks = _canvas_checks(tab.screenshot(path))
+        drawn = checks["std"] > 15 and checks["colours"] > 300 and checks["red"] > 30 and checks["green"] > 30
+        if drawn or time.monotonic() > deadline:
+            return checks
+        time.sleep(0.5)
+
+
 def test_live_view_in_two_tabs(tmp_path, live_viewer):
     viewer, live = live_viewer
     chromium = Chromium(tmp_path / "profile")
@@ -198,10 +231,9 @@ def test_live_view_in_two_tabs(tmp_path, live_viewer):
 
         chromium.close_tab(second)
         samples, shown = len(viewer.record), first.text()
-        time.sleep(2.0)
+        wait_until(lambda: live.done or len(viewer.record) > samples + RUN_GOES_ON, "the run to go on after a tab closed")
         assert live.error is None and not live.done, "the run is still going"
-        assert len(viewer.record) > samples + 20, "the run goes on after a tab closed"
-        assert first.text() != shown, "the other tab keeps updating"
+        first.wait_for(lambda: first.text() != shown, "the other tab to keep updating")
 
         first.click("pause")  # a still page answers the reads below quickly
         first.wait_for(lambda: "· paused" in first.text(), "the pause")
@@ -213,13 +245,14 @@ def test_live_view_in_two_tabs(tmp_path, live_viewer):
 
         viewer.player.seek(1.0)  # a still view early in the run, before the tutor's hands reach the objects
         first.wait_for(lambda: "t = 1.00 s" in first.text(), "the view at 1 s")
-        time.sleep(1.5)  # let the software renderer draw the still scene
-        print(f"still after {time.monotonic() - started:.1f} s")
-        text = first.text()
-        at_one = viewer.record.sample(viewer.record.index_at(1.0)).state
+        sample = viewer.record.sample(viewer.record.index_at(1.0))
+        frame = viewer.record.camera_at(sample.time)
+        detected = "detected: " + (", ".join(d["label"] for d in frame.detections) or "nothing")
+        first.wait_for(lambda: detected in first.text(), f"the camera panel's caption {detected!r}")
+        at_one = sample.state
         linked = ", ".join(f"{role} = {name or 'world'}" for role, name in sorted(at_one["linked"].items()))
-        for expected in ["L2.top@L1.bottom", "selected", "interaction", "detected: red", "tutor left hand ~ red",
-                         "start 0.8", f"linked: {linked}"]:
+        text = first.text()
+        for expected in ["L2.top@L1.bottom", "selected", "hand ~ red", "start 0.8", f"linked: {linked}"]:
             assert expected in text, f"{expected!r} not on the page"
         scene = _scene_state(first)
         for node in ["/robot/l_hand", "/robot/torso", "/camera", "/objects/green", "/objects/blue", "/features/red/top",
@@ -231,8 +264,8 @@ def test_live_view_in_two_tabs(tmp_path, live_viewer):
                 assert scene[f"/objects/{name}/label"] == f"{name} · {role}", "the bound objects' labels"
         assert scene["/features/red/top/label"] == "top" and scene["/tutor/tutor.head/label"] == "tutor"
         assert scene["/gaze/point/label"].startswith("gaze: ")
-        checks = _canvas_checks(first.screenshot(tmp_path / "still.png"))
-        print("canvas:", checks)
+        checks = _still_canvas(first, tmp_path / "still.png")
+        print(f"still after {time.monotonic() - started:.1f} s, canvas: {checks}")
         assert checks["std"] > 15 and checks["colours"] > 300, f"the 3-D canvas looks blank: {checks}"
         assert checks["red"] > 30 and checks["green"] > 30, f"red and green are not in the view: {checks}"
 

@@ -46,11 +46,30 @@ def test_the_mind_parts_are_recorded_when_present(mind_record):
     np.testing.assert_allclose(mind_record.sample(-1).position("gaze.point"), last["attention"]["gaze_point"], atol=1e-6)
     assert set(mind_record.header["parents"]) == {f"tutor.{p}" for p in ("head", "left_hand", "right_hand",
                                                                         "left_shoulder", "right_shoulder")}
-    assert last["states"] == ["interaction", "attend"]
-    times = [c.time for c in mind_record.camera]
+    assert all("states" not in state for state in mind_record.states), "no session has a state chart yet"
+
+
+JPEG_MEAN_ERROR = 3.0
+"""Mean absolute difference [levels of 255] allowed between a frame and its JPEG (quality 85)."""
+
+
+def test_the_head_cameras_frames_are_recorded_at_five_hertz_with_their_detections(mind_run):
+    record = mind_run.record
+    times = [c.time for c in record.camera]
+    assert len(times) == 46, "0 to 9 s of the 10 Hz camera, every other frame"
     assert np.allclose(np.diff(times), 0.2, atol=0.011), "camera frames at 5 Hz"
-    assert mind_record.camera[0].detections[0] == {"label": "red", "bbox": [140, 100, 40, 60], "centroid": [159.5, 129.5]}
-    assert mind_record.header["robot"]["camera"]["aspect"] == 320 / 240
+    for recorded in record.camera:
+        frame = mind_run.frames[recorded.time]
+        assert recorded.detections == [
+            {"label": d.label, "bbox": [int(c) for c in d.bbox], "centroid": [float(c) for c in d.centroid]}
+            for d in frame.detections
+        ]
+        image = recorded.image()
+        assert image.shape == frame.rgb.shape == (240, 320, 3)
+        assert np.abs(image.astype(int) - frame.rgb).mean() < JPEG_MEAN_ERROR, recorded.time
+    assert record.header["robot"]["camera"]["aspect"] == 320 / 240
+    labels = {d["label"] for c in record.camera for d in c.detections}
+    assert labels == {"red", "green", "blue", "head", "left_hand", "right_hand"}
 
 
 def test_gaze_target_reads_the_gaze_task_name():

@@ -160,8 +160,11 @@ class RunRecorder:
         self._capture_camera(session)
 
     def finish(self, result: dict[str, Any] | None = None) -> None:
-        """Record the final state of the session observed last (if newer than the last sample) and the result."""
-        session = self._session
+        """Record the final state of the session observed last (if newer than the last sample) and the result.
+
+        The recorder then lets go of the session, so that it can be freed.
+        """
+        session, self._session = self._session, None
         if session is not None and session.ctx.time > self.record.duration:
             self.capture(session)
         with self.record.lock:

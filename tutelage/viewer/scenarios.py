@@ -4,6 +4,7 @@
 
 from __future__ import annotations
 
+import gc
 import threading
 import time as wallclock
 import traceback
@@ -67,11 +68,15 @@ class LiveRun:
     def _main(self) -> None:
         try:
             self.result = self.scenario.run(self.options, [self.recorder, self._pace], self.echo)
-            self.recorder.finish(self.result)
         except StopRun:  # the viewer stopped the run: not an error, the record keeps what ran
             pass
         except Exception as error:  # reported, and the viewer keeps showing what was recorded
-            self.error = error
             traceback.print_exc()
+            self.error = error.with_traceback(None)  # printed; kept without the run's frames
         finally:
+            self.recorder.finish(self.result)  # the last state; the recorder lets go of the session
+            # The session's reference cycles, its world's EGL renderers among them, are freed
+            # here, in the thread whose EGL context they were made in: freed by the garbage
+            # collector in another thread they fail (EGL_BAD_ACCESS) at a random moment.
+            gc.collect()
             self._finished.set()
