@@ -31,7 +31,7 @@ import numpy as np  # noqa: E402
 
 from tutelage.architecture.session import Session  # noqa: E402
 from tutelage.architecture.stacking_run import prepare_scripted_stacking  # noqa: E402
-from tutelage.kinematics.ik import Goal  # noqa: E402
+from tutelage.kinematics.ik import Goal, NullSpaceIK  # noqa: E402
 from tutelage.kinematics.tree import inverse  # noqa: E402
 from tutelage.sequencing.scripted import MoveFeature  # noqa: E402
 
@@ -67,7 +67,7 @@ def median_ms(steps: int, *solvers) -> list[float]:
 def mink_model(session: Session) -> mujoco.MjModel:
     """The robot file with red in the left hand and green in the right, plus table and feature sites."""
     spec = mujoco.MjSpec.from_file(str(session.pom.robot.description.mjcf_path))
-    tree = session.pom.tree
+    tree = session.controller.configuration.tree
     for obj, hand in (("red", "l_hand"), ("green", "r_hand")):
         local = inverse(tree.pose(hand)) @ tree.pose(obj)
         quat = np.zeros(4)
@@ -87,7 +87,7 @@ def mink_problem(session: Session, goals: list[Goal], with_collisions: bool):
     configuration = mink.Configuration(model)
     q = session.controller.q.copy()
     configuration.update(q)
-    tree = session.pom.tree
+    tree = session.controller.configuration.tree
     target = {g.task.name: g.target for g in goals}
     relative = mink.RelativeFrameTask("red_bottom", "site", "green_top", "site", position_cost=1.0, orientation_cost=0.0)
     relative.set_target(mink.SE3.from_translation(target["red.bottom@green.top"]))
@@ -127,25 +127,28 @@ def main() -> None:
     args = parser.parse_args()
     session, goals = bimanual_state()
     ik = session.controller.ik
-    q = session.controller.q.copy()
+    configuration = session.controller.configuration
+    q = configuration.q.copy()
     print(f"task set: {', '.join(g.task.name for g in goals)}  ({sum(g.task.dim for g in goals)} rows, nv={len(q)})")
-    collision = ik.collision
+    collision = session.collision
+
+    def ours_step(solver: NullSpaceIK) -> None:
+        """Forward kinematics at q and one solve, as mink's step does (update, solve, integrate)."""
+        configuration.update(q)
+        solver.solve(configuration, goals)
 
     peer_step, pairs = mink_problem(session, goals, with_collisions=True)
-    ours, peer = median_ms(args.steps, lambda: ik.step(q, goals), peer_step)
-    print(f"collision pairs: {pairs} (ours checks the same pairs; {len(collision.proximities())} within {collision.activation} m now)")
+    ours, peer = median_ms(args.steps, lambda: ours_step(ik), peer_step)
+    near = len(collision.proximities(configuration.tree))
+    print(f"collision pairs: {pairs} (ours checks the same pairs; {near} within {collision.activation} m now)")
     print(f"ik_step_ms: {ours:.4f}")
     print(f"peer_ik_step_ms: {peer:.4f}")
     print(f"ratio: {ours / peer:.3f}")
 
     peer_free_step, _ = mink_problem(session, goals, with_collisions=False)
 
-    def ours_free() -> None:
-        ik.collision = None
-        ik.step(q, goals)
-        ik.collision = collision
-
-    free, peer_free = median_ms(args.steps, ours_free, peer_free_step)
+    free_ik = NullSpaceIK(ik.dt, [limit for limit in ik.limits if limit is not collision], damping=ik.damping)
+    free, peer_free = median_ms(args.steps, lambda: ours_step(free_ik), peer_free_step)
     print(f"without collision avoidance: ik_step_ms: {free:.4f}  peer_ik_step_ms: {peer_free:.4f}  ratio: {free / peer_free:.3f}")
 
 

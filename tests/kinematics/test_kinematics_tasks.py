@@ -1,14 +1,19 @@
-"""Every task descriptor's Jacobian against central finite differences.
+"""Task descriptors: every Jacobian against central finite differences, orientations on the
+rotation group (also at the pitch of +-90 degrees where XYZ Euler angles break), and
+task identity by typed keys.
 
 The relative tasks are checked on frames carried by *both* arms (an object node in each
 hand), so that both bodies move and the w x r term of eq. (12) matters.
 """
 
 import numpy as np
+import pinocchio as pin
 import pytest
 
-from tutelage.kinematics.tasks import Gaze, Inclination, Orientation, Polar, Position, Posture
 from tutelage.description.robot import builtin_humanoid
+from tutelage.kinematics.configuration import Configuration
+from tutelage.kinematics.ik import Goal, NullSpaceIK
+from tutelage.kinematics.tasks import Gaze, GazeKey, Inclination, Orientation, Polar, Position, Posture
 from tutelage.kinematics.tree import WORLD, KinematicTree, RobotKinematics
 
 
@@ -61,7 +66,7 @@ TASKS = {
     "inclination against world z": lambda t: Inclination("saucer", (0, 0, 1)),
     "polar both moving": lambda t: Polar("cup", (1, 0, 0), relative_to="saucer"),
     "orientation 3d both moving": lambda t: Orientation("cup", relative_to="saucer"),
-    "orientation component z": lambda t: Orientation("l_hand", components="z"),
+    "orientation in world": lambda t: Orientation("l_hand"),
     "posture": lambda t: Posture([2, 5, 11], t.robot.nv),
     "gaze": lambda t: Gaze("head_camera_optical", "marker"),
 }
@@ -87,3 +92,71 @@ def test_relative_jacobian_needs_the_rotation_term(tree: KinematicTree) -> None:
     a10 = tree.pose("saucer.top")[:3, :3].T
     naive = a10 @ (tree.jacobian("cup.top")[:3] - tree.jacobian("saucer.top")[:3])
     assert np.abs(naive - task.jacobian(tree)).max() > 10 * np.abs(r12).max() * 1e-3
+
+
+def _pitch(angle: float) -> np.ndarray:
+    return pin.exp3(np.array([0.0, angle, 0.0]))
+
+
+def _tree_with_reference(relative: np.ndarray) -> tuple[KinematicTree, np.ndarray]:
+    """A tree with a world node "reference" placed so that l_hand sits at rotation `relative` (3, 3) in it."""
+    tree = KinematicTree(RobotKinematics(builtin_humanoid()))
+    q = _configurations(tree, 1)[0]
+    tree.update(q)
+    reference = tree.pose("l_hand").copy()
+    reference[:3, :3] = reference[:3, :3] @ relative.T
+    tree.add("reference", WORLD, reference)
+    return tree, q
+
+
+@pytest.mark.parametrize("pitch", [np.pi / 2, -np.pi / 2, np.pi / 2 - 1e-4, -np.pi / 2 + 1e-4])
+def test_orientation_jacobian_matches_finite_differences_at_a_pitch_of_90_degrees(pitch: float) -> None:
+    """XYZ Euler rates are singular at b = +-pi/2; the rotation-group task is not."""
+    relative = _pitch(pitch) @ pin.exp3(np.array([0.3, 0.0, 0.0]))
+    tree, q = _tree_with_reference(pin.exp3(np.array([0.0, 0.0, 0.2])) @ relative)
+    task = Orientation("l_hand", relative_to="reference")
+    analytic = task.jacobian(tree)
+    np.testing.assert_allclose(analytic, _numeric_jacobian(task, tree, q), atol=2e-6, rtol=1e-5)
+
+
+@pytest.mark.parametrize("pitch", [np.pi / 2, -np.pi / 2])
+def test_ik_reaches_an_orientation_target_at_a_pitch_of_90_degrees(pitch: float) -> None:
+    tree, _ = _tree_with_reference(_pitch(pitch - np.sign(pitch) * 0.25))
+    task = Orientation("l_hand", relative_to="reference")
+    target = pin.log3(_pitch(pitch))
+    configuration = Configuration(tree)
+    ik = NullSpaceIK(0.01)
+    for _ in range(200):
+        ik.step(configuration, [Goal(task, target)])
+    assert np.linalg.norm(task.difference(target, task.value(tree))) < 1e-6
+
+
+def test_orientation_difference_is_the_angle_between_the_rotations() -> None:
+    rng = np.random.default_rng(2)
+    task = Orientation("l_hand")
+    for _ in range(20):
+        a, b = (pin.exp3(rng.normal(0.0, 1.5, 3)) for _ in range(2))
+        angle = np.arccos(np.clip((np.trace(a.T @ b) - 1.0) / 2.0, -1.0, 1.0))
+        assert np.linalg.norm(task.difference(pin.log3(a), pin.log3(b))) == pytest.approx(angle, abs=1e-9)
+
+
+def test_orientation_integrate_undoes_difference() -> None:
+    rng = np.random.default_rng(4)
+    task = Orientation("l_hand")
+    for _ in range(20):
+        a, b = pin.log3(pin.exp3(rng.normal(0.0, 1.5, 3))), pin.log3(pin.exp3(rng.normal(0.0, 1.5, 3)))
+        np.testing.assert_allclose(pin.exp3(task.integrate(b, task.difference(a, b))), pin.exp3(a), atol=1e-9)
+
+
+def test_tasks_that_select_other_coordinates_have_other_keys() -> None:
+    assert Position("red", components="xy").key != Position("red").key
+    assert Position("red", relative_to="green").key != Position("red").key
+    assert Inclination("red", (0, 0, 1)).key != Inclination("red", (1, 0, 0)).key
+    assert Polar("red", (0, 0, 1)).key != Inclination("red", (0, 0, 1)).key
+
+
+def test_tasks_on_the_same_coordinates_share_their_key() -> None:
+    assert Position("red", "green", components="xz").key == Position("red", "green", components="xz").key
+    assert Inclination("red", (0, 0, 2)).key == Inclination("red", (0, 0, 1)).key, "axes are directions"
+    assert Posture([1, 4], 16, name="a").key == Posture([1, 4], 16, name="b").key, "names only display"
+    assert Gaze("cam", "red").key == GazeKey("cam", "red")

@@ -129,7 +129,9 @@ def _looking_away(session: Session, pan: float) -> None:
     world = session.world
     world.data.qpos[world.robot_servos.qpos[joint]] = pan
     world.data.ctrl[world.robot_servos.ctrl[joint]] = pan
-    session.controller.q[joint] = pan
+    commanded = session.controller.q.copy()
+    commanded[joint] = pan
+    session.controller.q = commanded
     session.sense()
 
 

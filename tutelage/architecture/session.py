@@ -20,7 +20,9 @@ import numpy as np
 
 from tutelage.control.collision import CollisionAvoidance
 from tutelage.control.controller import TaskController
+from tutelage.kinematics.configuration import Configuration
 from tutelage.kinematics.ik import NullSpaceIK
+from tutelage.kinematics.limits import standard_limits
 from tutelage.kinematics.tasks import Gaze
 from tutelage.description.objects import Part
 from tutelage.description.shapes import Box
@@ -150,8 +152,9 @@ class Session:
         )
         self.sense()
         self.collision = CollisionAvoidance(self.pom)
-        ik = NullSpaceIK(self.pom.tree, dt, max_speed=robot.max_joint_speed, collision=self.collision)
-        self.controller = TaskController(ik, self.pom.tree.q)
+        commanded = Configuration.mirroring(self.pom.tree)
+        ik = NullSpaceIK(dt, [*standard_limits(commanded.tree.robot, robot.max_joint_speed), self.collision])
+        self.controller = TaskController(ik, commanded, memory=self.pom.tree)
         self.ctx = RobotContext(self.pom, self.controller, self.collision, WorldHands(self.world))
         self.echo = echo
         self.wall_time = 0.0

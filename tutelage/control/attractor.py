@@ -6,7 +6,8 @@ Each active task gets a reference x_r that follows the critically damped linear 
 
 towards the task's target x*, with its speed bounded. The reference starts at the
 task's current value with zero speed, so every movement starts and ends smoothly; the
-IK tracks the reference. A new target simply re-aims the same attractor, which is what
+IK tracks the reference. Errors and steps are the task's own (`Task.difference`,
+`Task.integrate`), so an orientation's reference moves along the rotation group. A new target simply re-aims the same attractor, which is what
 makes consecutive targets blend into one movement.
 """
 
@@ -21,7 +22,7 @@ class Attractor:
     """A critically damped attractor driving a task's reference towards its target.
 
     Args:
-        task: the task whose coordinates it moves in (for angle wrapping).
+        task: the task whose coordinates it moves in (for its differences and steps).
         start: the reference's initial value, shape (task.dim,).
         target: x*, shape (task.dim,).
         omega: natural frequency w [1/s]; the reference settles in about 5 / w seconds.
@@ -51,7 +52,7 @@ class Attractor:
         speed = np.linalg.norm(self.velocity)
         if speed > self.max_speed:
             self.velocity *= self.max_speed / speed
-        self.reference = self.reference + dt * self.velocity
+        self.reference = self.task.integrate(self.reference, dt * self.velocity)
         return self.reference
 
     def remaining(self) -> float:

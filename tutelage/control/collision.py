@@ -8,9 +8,14 @@ activation distance d_a adds
 
     H = 1/2 sum (d_a - d)^2 / d_a,   dH/dq = -sum (d_a - d) / d_a * n^T (J_pa - J_pb),
 
-with p_a, p_b the closest points and n the unit vector from p_b to p_a. The controller
-projects -dH/dq into the null space of its tasks (eq. 13), so avoidance never disturbs
-the task itself.
+with p_a, p_b the closest points and n the unit vector from p_b to p_a. It is one of the
+IK's limits, a `NullSpaceCost`: the solver projects -dH/dq into the null space of its
+tasks (eq. 13), so avoidance never disturbs the task itself. The scene (which shapes,
+which pairs) is the POM's; distances are measured on whatever tree is asked, usually
+the IK's configuration at the commanded joint angles.
+
+Which arm a robot shape belongs to comes from the kinematic tree: the joint chain from
+its link towards the base passes through one of that arm's joints.
 
 Broad phase: every shape is bounded by a capsule (a segment and a radius). All pairs
 are first compared in one vectorised step, the longer shape of a pair as its capsule
@@ -24,8 +29,12 @@ from dataclasses import dataclass
 
 import coal
 import numpy as np
+import pinocchio as pin
 
+from tutelage.description.robot import HandDescription
 from tutelage.description.shapes import Box, from_coal, to_coal
+from tutelage.kinematics.configuration import Configuration
+from tutelage.kinematics.tree import KinematicTree
 from tutelage.memory.pom import PersistentObjectMemory
 
 
@@ -38,6 +47,9 @@ class Shape:
         owner: what the shape belongs to: "left_shoulder", "left_arm", "left_hand",
             the same for "right_...", "body" (other robot links), an object's name or a
             static element's name.
+        side: the arm ("left", "right") whose chain carries a robot shape, else None.
+        part: "shoulder", "arm" or "hand" on an arm, "body" for other robot links,
+            "object" or "static".
         frame: the tree frame that carries it.
         geometry: the coal shape.
         local: placement of the shape's origin in `frame`, shape (4, 4).
@@ -49,6 +61,8 @@ class Shape:
 
     name: str
     owner: str
+    side: str | None
+    part: str
     frame: str
     geometry: coal.ShapeBase
     local: np.ndarray
@@ -91,17 +105,27 @@ class CollisionAvoidance:
     that is not its holding arm. Pairs between owners passed to `ignore` are skipped.
 
     Args:
-        pom: the memory whose tree carries every shape.
+        pom: the memory that knows the scene: the robot, the static elements, the objects
+            and who holds them.
         activation: pairs closer than this [m] contribute to the cost.
+        gain: alpha of the cost in eq. (13).
+
+    Attributes:
+        closest: the smallest distance [m] among the near pairs at the last `gradient`
+            (inf if none was near).
     """
 
-    def __init__(self, pom: PersistentObjectMemory, activation: float = 0.05) -> None:
+    def __init__(self, pom: PersistentObjectMemory, activation: float = 0.05, gain: float = 0.2) -> None:
         self.pom = pom
         self.activation = activation
+        self.gain = gain
+        self.closest = np.inf
         self.shapes: list[Shape] = self._robot_shapes()
         for element in pom.static.values():
-            self.shapes.append(_shape(element.name, element.name, element.name, to_coal(element.part.shape), np.eye(4)))
+            geometry = to_coal(element.part.shape)
+            self.shapes.append(_shape(element.name, element.name, None, "static", element.name, geometry, np.eye(4)))
         self._ignored: set[frozenset[str]] = set()
+        self._frame_ids_for: tuple[int, int] | None = None
         self._request = coal.DistanceRequest()
         self._result = coal.DistanceResult()
         self._pairs: list[tuple[Shape, Shape, coal.ComputeDistance]] = []
@@ -125,7 +149,7 @@ class CollisionAvoidance:
         for name in self.pom.objects:
             if name not in known:
                 proxy = self.pom.description(name).proxy
-                self.shapes.append(_shape(name, name, name, to_coal(proxy.shape), proxy.pose()))
+                self.shapes.append(_shape(name, name, None, "object", name, to_coal(proxy.shape), proxy.pose()))
         self._pairs = [
             (a, b, coal.ComputeDistance(a.geometry, b.geometry))
             for i, a in enumerate(self.shapes)
@@ -133,7 +157,8 @@ class CollisionAvoidance:
             if self._checked(a, b)
         ]
         frames = sorted({shape.frame for shape in self.shapes})
-        self._frame_ids = [self.pom.tree.frame_id(frame) for frame in frames]
+        self._frames = frames
+        self._frame_ids_for = None
         frame_index = {frame: k for k, frame in enumerate(frames)}
         index = {id(shape): k for k, shape in enumerate(self.shapes)}
         self._shape_frame = np.array([frame_index[shape.frame] for shape in self.shapes])
@@ -167,13 +192,13 @@ class CollisionAvoidance:
 
     # -- queries -------------------------------------------------------------------------
 
-    def candidates(self) -> np.ndarray:
-        """Indices of the pairs whose bounds are within the activation distance, shape (k,).
+    def candidates(self, tree: KinematicTree) -> np.ndarray:
+        """Indices of the pairs whose bounds are within the activation distance on `tree`, shape (k,).
 
         Also leaves the world pose of every shape, shape (n, 4, 4), in `self.world_poses`.
         """
-        placements = self.pom.tree.robot.data.oMf
-        frames = np.array([placements[i].homogeneous for i in self._frame_ids])
+        placements = tree.robot.data.oMf
+        frames = np.array([placements[i].homogeneous for i in self._frame_ids(tree)])
         world = np.matmul(frames[self._shape_frame], self._locals)
         self.world_poses = world
         center = world[:, :3, 3]
@@ -190,10 +215,10 @@ class CollisionAvoidance:
         near_box = self._box_pairs[np.einsum("ki,ki->k", outside, outside) < self._box_reach2]
         return np.concatenate([near, near_box])
 
-    def proximities(self) -> list[Proximity]:
-        """All checked pairs closer than the activation distance, at the tree's current state."""
+    def proximities(self, tree: KinematicTree) -> list[Proximity]:
+        """All checked pairs closer than the activation distance, at `tree`'s current state."""
         found = []
-        candidates = self.candidates()
+        candidates = self.candidates(tree)
         world = self.world_poses
         for k in candidates:
             a, b, compute = self._pairs[k]
@@ -211,66 +236,80 @@ class CollisionAvoidance:
                 )
         return found
 
-    def gradient(self) -> tuple[np.ndarray, float]:
-        """dH/dq, shape (nv,), of the avoidance cost, and the smallest distance among near pairs [m]."""
-        tree = self.pom.tree
+    def gradient(self, configuration: Configuration) -> np.ndarray:
+        """dH/dq, shape (nv,), of the avoidance cost at the configuration; sets `closest`."""
+        tree = configuration.tree
         grad = np.zeros(tree.robot.nv)
         closest = np.inf
-        for p in self.proximities():
+        for p in self.proximities(tree):
             closest = min(closest, p.distance)
             jacobian = tree.point_jacobian(p.a.frame, p.point_a) - tree.point_jacobian(p.b.frame, p.point_b)
             grad -= (self.activation - p.distance) / self.activation * (p.normal @ jacobian)
-        return grad, closest
+        self.closest = closest
+        return grad
 
     # -- internals -----------------------------------------------------------------------
 
+    def _frame_ids(self, tree: KinematicTree) -> list[int]:
+        """The Pinocchio frames of the shapes' carrying frames in `tree`, re-read when its layout changes."""
+        key = (id(tree), tree.layout)
+        if self._frame_ids_for != key:
+            self._ids = [tree.frame_id(frame) for frame in self._frames]
+            self._frame_ids_for = key
+        return self._ids
+
     def _robot_shapes(self) -> list[Shape]:
-        """The robot's collision geometry from its model file, each with its owner."""
+        """The robot's collision geometry from its model file, each with its arm and part."""
         robot = self.pom.robot
-        owner_of_joint: dict[int, str] = {}
-        for side, hand in robot.description.hands.items():
-            joints = [robot.model.getJointId(j) for j in hand.arm_joints]
-            for k, joint in enumerate(joints):
-                part = "hand" if k == len(joints) - 1 else ("shoulder" if k < 3 else "arm")
-                owner_of_joint[joint] = f"{side}_{part}"
         shapes = []
         for geom in robot.geometry.geometryObjects:
             frame = robot.model.frames[geom.parentFrame]
             local = (frame.placement.inverse() * geom.placement).homogeneous
-            owner = owner_of_joint.get(geom.parentJoint, "body")
-            shapes.append(_shape(geom.name, owner, frame.name, geom.geometry, local))
+            side, part = arm_part(robot.model, robot.description.hands, geom.parentJoint)
+            owner = "body" if side is None else f"{side}_{part}"
+            shapes.append(_shape(geom.name, owner, side, part, frame.name, geom.geometry, local))
         return shapes
 
     def _checked(self, a: Shape, b: Shape) -> bool:
         """Whether the pair (a, b) is avoided (see the class docstring)."""
         if frozenset((a.owner, b.owner)) in self._ignored:
             return False
-        side_a, side_b = _side(a.owner), _side(b.owner)
-        if side_a is None and side_b is None:
-            robot_free = "body" in (a.owner, b.owner)
-            return not robot_free and (self._held(a.owner) is not None or self._held(b.owner) is not None)
-        if side_a is None:
-            a, b, side_a, side_b = b, a, side_b, side_a
-        if side_b is not None:
-            return side_a != side_b
-        if b.owner == "body":
-            return not a.owner.endswith("_shoulder")
-        return self._held(b.owner) != side_a
+        if a.side is None and b.side is None:
+            robot_free = "body" in (a.part, b.part)
+            return not robot_free and (self._held(a) is not None or self._held(b) is not None)
+        if a.side is None:
+            a, b = b, a
+        if b.side is not None:
+            return a.side != b.side
+        if b.part == "body":
+            return a.part != "shoulder"
+        return self._held(b) != a.side
 
-    def _held(self, owner: str) -> str | None:
-        """The side holding object `owner`, or None (also for non-objects)."""
-        return self.pom.holder(owner) if owner in self.pom.objects else None
+    def _held(self, shape: Shape) -> str | None:
+        """The side holding the object `shape` belongs to, or None (also for non-objects)."""
+        return self.pom.holder(shape.owner) if shape.part == "object" else None
 
 
-def _shape(name: str, owner: str, frame: str, geometry: coal.ShapeBase, local: np.ndarray) -> Shape:
+def arm_part(model: pin.Model, hands: dict[str, HandDescription], joint: int) -> tuple[str | None, str]:
+    """(side, part) of a robot link moved by Pinocchio joint `joint`, from the joint tree.
+
+    Walks from `joint` towards the base; the first joint of an arm it meets names the
+    part: the arm's last joint (the wrist, also for any joint below it) "hand", its
+    first three "shoulder", the others "arm". A link that no arm joint moves is
+    (None, "body").
+    """
+    arms = {side: [model.getJointId(j) for j in hand.arm_joints] for side, hand in hands.items()}
+    while joint != 0:
+        for side, joints in arms.items():
+            if joint in joints:
+                k = joints.index(joint)
+                return side, "hand" if k == len(joints) - 1 else ("shoulder" if k < 3 else "arm")
+        joint = model.parents[joint]
+    return None, "body"
+
+
+def _shape(
+    name: str, owner: str, side: str | None, part: str, frame: str, geometry: coal.ShapeBase, local: np.ndarray
+) -> Shape:
     axis, half_length, radius = from_coal(geometry).bounding_capsule()
-    return Shape(name, owner, frame, geometry, local, axis, half_length, radius, coal.Transform3s())
-
-
-def _side(owner: str) -> str | None:
-    """"left" or "right" for a shape of that arm, else None."""
-    for side in ("left", "right"):
-        if owner.startswith(side + "_"):
-            return side
-    return None
-
+    return Shape(name, owner, side, part, frame, geometry, local, axis, half_length, radius, coal.Transform3s())

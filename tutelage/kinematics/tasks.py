@@ -5,15 +5,23 @@ dx/dq, shape (dim, nv). Relative tasks follow eq. (11)-(12) of the paper: frame 
 expressed in frame 1, with the w1 x r12 term, so that both frames may move. Because
 objects are nodes of the same tree, a task on an object moves whatever chain carries it.
 
-Angles are in radians; components marked periodic are compared modulo 2 pi.
+Angles are in radians; components marked periodic are compared modulo 2 pi. A task
+whose coordinates live on a group (`Orientation`, on the rotation group) takes its
+differences and steps there (`difference`, `integrate`).
+
+A task's identity is its `key`, a frozen dataclass of its kind, its frames and what
+selects its coordinates: two tasks with equal keys are the same task (a controller
+pursues it once), whatever their display `name`.
 """
 
 from __future__ import annotations
 
 import math
 from abc import ABC, abstractmethod
+from dataclasses import dataclass
 
 import numpy as np
+import pinocchio as pin
 
 from tutelage.kinematics.tree import WORLD, KinematicTree, cross, skew
 
@@ -31,6 +39,66 @@ def _relative_angular(tree: KinematicTree, frame: str, relative_to: str) -> np.n
     return dw if relative_to == WORLD else dw - tree.jacobian(relative_to)[3:]
 
 
+def _axis_key(v: np.ndarray) -> tuple[float, float, float]:
+    return (float(v[0]), float(v[1]), float(v[2]))
+
+
+@dataclass(frozen=True)
+class TaskKey:
+    """The identity of a task; each kind of task has its own subclass."""
+
+
+@dataclass(frozen=True)
+class PositionKey(TaskKey):
+    """A `Position`: its frame, reference frame and selected components ("xyz", "xy", ...)."""
+
+    frame: str
+    relative_to: str
+    components: str
+
+
+@dataclass(frozen=True)
+class InclinationKey(TaskKey):
+    """An `Inclination`: its frame and unit axis, the reference frame and its unit axis."""
+
+    frame: str
+    axis: tuple[float, float, float]
+    relative_to: str
+    reference_axis: tuple[float, float, float]
+
+
+@dataclass(frozen=True)
+class PolarKey(TaskKey):
+    """A `Polar` direction: its frame and unit axis, and the reference frame."""
+
+    frame: str
+    axis: tuple[float, float, float]
+    relative_to: str
+
+
+@dataclass(frozen=True)
+class OrientationKey(TaskKey):
+    """An `Orientation`: its frame and reference frame."""
+
+    frame: str
+    relative_to: str
+
+
+@dataclass(frozen=True)
+class PostureKey(TaskKey):
+    """A `Posture`: the indices of its joints in the configuration vector."""
+
+    joints: tuple[int, ...]
+
+
+@dataclass(frozen=True)
+class GazeKey(TaskKey):
+    """A `Gaze`: the camera's optical frame and the frame it looks at."""
+
+    camera_frame: str
+    target: str
+
+
 def _rows(components: str) -> np.ndarray:
     if not components or any(c not in _AXES for c in components) or len(set(components)) != len(components):
         raise ValueError(f"components must be a selection of 'xyz' without repeats, got {components!r}")
@@ -44,11 +112,13 @@ class Task(ABC):
     may override `value` where the value alone is cheaper.
 
     Attributes:
+        key: the task's identity (see the module docstring).
         name: a readable name, e.g. "red.bottom@green.top".
         dim: number of coordinates.
         periodic: (dim,) bool, which coordinates are angles compared modulo 2 pi.
     """
 
+    key: TaskKey
     name: str
     dim: int
     periodic: np.ndarray
@@ -73,6 +143,10 @@ class Task(ABC):
             delta = np.where(self.periodic, (delta + np.pi) % (2.0 * np.pi) - np.pi, delta)
         return delta
 
+    def integrate(self, value: np.ndarray, step: np.ndarray) -> np.ndarray:
+        """The coordinates, shape (dim,), reached from `value` by a step (dim,) in the sense of `difference`."""
+        return value + step
+
     def frames(self) -> tuple[str, ...]:
         """The tree frames this task reads."""
         return ()
@@ -92,6 +166,7 @@ class Position(Task):
         self.periodic = np.zeros(self.dim, dtype=bool)
         suffix = "" if components == "xyz" else f"[{components}]"
         self.name = f"{frame}@{relative_to}{suffix}"
+        self.key = PositionKey(frame, relative_to, components)
 
     def frames(self) -> tuple[str, ...]:
         return (self.frame, self.relative_to)
@@ -136,6 +211,7 @@ class Inclination(Task):
         self.dim = 1
         self.periodic = np.zeros(1, dtype=bool)
         self.name = f"inclination({frame}~{relative_to})"
+        self.key = InclinationKey(frame, _axis_key(self.axis), relative_to, _axis_key(self.reference_axis))
 
     def frames(self) -> tuple[str, ...]:
         return (self.frame, self.relative_to)
@@ -168,6 +244,7 @@ class Polar(Task):
         self.periodic = np.array([False, True])
         self.wraps = True
         self.name = f"polar({frame}@{relative_to})"
+        self.key = PolarKey(frame, _axis_key(self.axis), relative_to)
 
     def frames(self) -> tuple[str, ...]:
         return (self.frame, self.relative_to)
@@ -193,35 +270,25 @@ class Polar(Task):
 
 
 class Orientation(Task):
-    """3-D: orientation of `frame` in `relative_to` as XYZ Euler angles [rad].
+    """3-D: the rotation of `frame` relative to `relative_to`, on the rotation group [rad].
 
-    R = R_1^T R_2 = Rx(a) Ry(b) Rz(c). The Euler rates follow from the relative angular
-    velocity in frame 1: w = E [a', b', c'] with E = [e_x, Rx(a) e_y, Rx(a) Ry(b) e_z].
-    Singular at b = +-pi/2; choose frames so that targets stay away from it.
+    x = log(R_1^T R_2), the rotation vector (unit axis times angle, |x| <= pi) of frame 2
+    in frame 1. Differences and steps are taken on the group, not on the coordinates:
+    difference(x*, x) = log(R(x*) R(x)^T), the rotation that takes the current orientation
+    to the target, expressed in frame 1; J = R_1^T (J_R2 - J_R1), the relative angular
+    velocity in frame 1, is what that difference changes by to first order. Unlike Euler
+    angles, this has no singular orientation.
     """
 
-    def __init__(self, frame: str, relative_to: str = WORLD, components: str = "xyz") -> None:
+    def __init__(self, frame: str, relative_to: str = WORLD) -> None:
         self.frame, self.relative_to = frame, relative_to
-        self.rows = _rows(components)
-        self.dim = len(self.rows)
-        self.periodic = np.ones(self.dim, dtype=bool)
-        self.wraps = True
+        self.dim = 3
+        self.periodic = np.zeros(3, dtype=bool)
         self.name = f"orientation({frame}@{relative_to})"
+        self.key = OrientationKey(frame, relative_to)
 
     def frames(self) -> tuple[str, ...]:
         return (self.frame, self.relative_to)
-
-    @staticmethod
-    def euler(rotation: np.ndarray) -> np.ndarray:
-        """XYZ Euler angles (a, b, c), shape (3,), of R = Rx(a) Ry(b) Rz(c)."""
-        r = rotation.tolist()
-        return np.array(
-            [
-                math.atan2(-r[1][2], r[2][2]),
-                math.asin(min(1.0, max(-1.0, r[0][2]))),
-                math.atan2(-r[0][1], r[0][0]),
-            ]
-        )
 
     def _relative(self, tree: KinematicTree) -> tuple[np.ndarray, np.ndarray]:
         r1 = tree.pose(self.relative_to)[:3, :3]
@@ -229,18 +296,18 @@ class Orientation(Task):
 
     def evaluate(self, tree: KinematicTree) -> tuple[np.ndarray, np.ndarray]:
         r1, rel = self._relative(tree)
-        angles = self.euler(rel)
-        a, b = float(angles[0]), float(angles[1])
-        ca, sa, cb, sb = math.cos(a), math.sin(a), math.cos(b), math.sin(b)
-        rates = np.array(
-            [
-                [1.0, 0.0, sb],
-                [0.0, ca, -sa * cb],
-                [0.0, sa, ca * cb],
-            ]
-        )
-        dw = r1.T @ _relative_angular(tree, self.frame, self.relative_to)
-        return angles[self.rows], np.linalg.solve(rates, dw)[self.rows]
+        return pin.log3(rel), r1.T @ _relative_angular(tree, self.frame, self.relative_to)
+
+    def value(self, tree: KinematicTree) -> np.ndarray:
+        return pin.log3(self._relative(tree)[1])
+
+    def difference(self, target: np.ndarray, value: np.ndarray) -> np.ndarray:
+        """log(R(target) R(value)^T), shape (3,): the rotation from value to target, in frame 1."""
+        return pin.log3(pin.exp3(np.asarray(target, dtype=float)) @ pin.exp3(np.asarray(value, dtype=float)).T)
+
+    def integrate(self, value: np.ndarray, step: np.ndarray) -> np.ndarray:
+        """log(exp(step) R(value)), shape (3,): `value` turned by the rotation vector `step` in frame 1."""
+        return pin.log3(pin.exp3(np.asarray(step, dtype=float)) @ pin.exp3(np.asarray(value, dtype=float)))
 
 
 class Posture(Task):
@@ -251,6 +318,7 @@ class Posture(Task):
         self.dim = len(self.joints)
         self.periodic = np.zeros(self.dim, dtype=bool)
         self.name = name
+        self.key = PostureKey(tuple(int(j) for j in self.joints))
         self._jacobian = np.zeros((self.dim, nv))
         self._jacobian[np.arange(self.dim), self.joints] = 1.0
 
@@ -272,6 +340,7 @@ class Gaze(Task):
         self.dim = 2
         self.periodic = np.zeros(2, dtype=bool)
         self.name = f"gaze({camera_frame}->{target})"
+        self.key = GazeKey(camera_frame, target)
 
     def frames(self) -> tuple[str, ...]:
         return (self.camera_frame, self.target)

@@ -7,6 +7,11 @@ parent. Re-parenting a node is an explicit operation that keeps its world pose: 
 how a grasped object becomes part of the robot's body (the paper's body schema, Sect.
 5.4), and then any task on the object moves whatever chain carries it.
 
+A tree can *mirror* another: take over its nodes (names, parents, local placements)
+while keeping its own robot configuration. This is how the IK's configuration follows
+the robot's memory: the same objects in the same places, the robot at its commanded
+joint angles rather than the sensed ones.
+
 Conventions: poses are homogeneous transforms, shape (4, 4), of a frame in the world;
 Jacobians are (6, nv) with the linear velocity of the frame's origin in rows 0-2 and
 the angular velocity in rows 3-5, both in world coordinates.
@@ -95,11 +100,13 @@ class Node:
         parent: WORLD, a robot frame name or another node's name.
         local: placement in the parent frame, shape (4, 4).
         frame_id: the Pinocchio frame that mirrors this node (see `KinematicTree`).
+        revision: the tree's revision at this node's last change of parent or placement.
     """
 
     parent: str
     local: np.ndarray
     frame_id: int
+    revision: int
 
 
 class KinematicTree:
@@ -112,15 +119,24 @@ class KinematicTree:
     nodes alike in one pass. Structural changes re-flatten the affected chains.
 
     Call `update(q)` after the robot's configuration changes.
+
+    Attributes:
+        revision: counts changes to the nodes (added, removed, moved, re-parented).
+        layout: counts changes that may give a node another Pinocchio frame (added,
+            removed); whoever caches `frame_id`s re-reads them when it changes.
     """
 
     def __init__(self, robot: RobotKinematics) -> None:
         self.robot = robot
         self.nodes: dict[str, Node] = {}
         self.q = robot.description.rest_vector(robot.joint_names)
+        self.revision = 0
+        self.layout = 0
         self._children: dict[str, list[str]] = {}
         self._spare_frames: list[int] = []
         self._pose_cache: dict[str, np.ndarray] = {WORLD: _IDENTITY}
+        self._mirrored: tuple[int, int] | None = None
+        self._copied: dict[str, int] = {}
         self.update(self.q)
 
     # -- structure -----------------------------------------------------------------------
@@ -141,7 +157,9 @@ class KinematicTree:
             frame_id = model.addFrame(pin.Frame(f"node:{len(model.frames)}", 0, 0, pin.SE3.Identity(), pin.FrameType.OP_FRAME))
             self.robot.data = model.createData()
             self.update(self.q)
-        self.nodes[name] = Node(parent, np.array(local, dtype=float), frame_id)
+        self.revision += 1
+        self.layout += 1
+        self.nodes[name] = Node(parent, np.array(local, dtype=float), frame_id, self.revision)
         self._children.setdefault(parent, []).append(name)
         self._flatten(name)
 
@@ -155,6 +173,8 @@ class KinematicTree:
         self._children.pop(name, None)
         self._spare_frames.append(node.frame_id)
         self._pose_cache.pop(name, None)
+        self.revision += 1
+        self.layout += 1
 
     def reparent(self, name: str, parent: str) -> None:
         """Make `parent` the parent of node `name`, keeping the node's world pose."""
@@ -166,17 +186,50 @@ class KinematicTree:
                 raise ValueError(f"cannot put {name!r} under {parent!r}: {parent!r} hangs below {name!r}")
             ancestor = self.nodes[ancestor].parent
         world_pose = self.pose(name)
-        self._children[node.parent].remove(name)
-        self._children.setdefault(parent, []).append(name)
-        node.parent = parent
-        node.local = inverse(self.pose(parent)) @ world_pose
-        self._flatten(name)
+        self._place(name, parent, inverse(self.pose(parent)) @ world_pose)
 
     def set_world_pose(self, name: str, pose: np.ndarray) -> None:
         """Place node `name` so that its world pose is `pose`, shape (4, 4); its parent stays."""
         node = self._node(name)
-        node.local = np.array(pose, dtype=float) if node.parent == WORLD else inverse(self.pose(node.parent)) @ pose
-        self._flatten(name)
+        self._place(name, node.parent, np.array(pose, dtype=float) if node.parent == WORLD else inverse(self.pose(node.parent)) @ pose)
+
+    def mirror(self, source: KinematicTree) -> None:
+        """Give this tree the nodes of `source`: the same names, parents and local placements.
+
+        The robot configuration stays this tree's own, so a node carried by a robot link
+        (a grasped object) sits where this tree's link is. Robot frames must be the same
+        in both (trees of one robot description). Only the nodes changed since the last
+        mirror of `source` are placed again (by their revisions), so calling it every
+        control period costs little.
+        """
+        key = (id(source), source.revision)
+        if self._mirrored == key:
+            return
+        if self._mirrored is None or self._mirrored[0] != id(source):
+            self._copied = {}
+        placed: set[str] = set()
+
+        def place(name: str) -> None:
+            node = source.nodes[name]
+            if node.parent in source.nodes and node.parent not in placed:
+                place(node.parent)
+            placed.add(name)
+            if self._copied.get(name) == node.revision:
+                return
+            if name in self.nodes:
+                self._place(name, node.parent, node.local.copy())
+            else:
+                self.add(name, node.parent, node.local)
+            self._copied[name] = node.revision
+
+        for name in source.nodes:
+            if name not in placed:
+                place(name)
+        for name in [n for n in self.nodes if n not in source.nodes]:
+            if name in self.nodes:
+                self.remove(name)
+        self._copied = {name: revision for name, revision in self._copied.items() if name in self.nodes}
+        self._mirrored = key
 
     def parent(self, name: str) -> str:
         return self._node(name).parent
@@ -234,6 +287,18 @@ class KinematicTree:
         return jac[:3] - skew(point - self.position(name)) @ jac[3:]
 
     # -- internals -----------------------------------------------------------------------
+
+    def _place(self, name: str, parent: str, local: np.ndarray) -> None:
+        """Put node `name` under `parent` at placement `local`, shape (4, 4) (the caller checked for cycles)."""
+        node = self.nodes[name]
+        if node.parent != parent:
+            self._children[node.parent].remove(name)
+            self._children.setdefault(parent, []).append(name)
+            node.parent = parent
+        node.local = local
+        self.revision += 1
+        node.revision = self.revision
+        self._flatten(name)
 
     def _flatten(self, name: str) -> None:
         """Mirror node `name` (and the nodes below it) as frames on the joint its chain hangs from."""

@@ -20,7 +20,9 @@ import math
 
 import numpy as np
 
+from tutelage.kinematics.configuration import Configuration
 from tutelage.kinematics.ik import Goal, NullSpaceIK
+from tutelage.kinematics.limits import standard_limits
 from tutelage.kinematics.tasks import Position, Posture
 from tutelage.description.tutor import TutorDescription
 from tutelage.kinematics.tree import WORLD, KinematicTree, RobotKinematics, inverse
@@ -46,8 +48,9 @@ class TutorModel:
         self.stale = stale
         self.kinematics = RobotKinematics(description)
         self.tree = KinematicTree(self.kinematics)
-        self.ik = NullSpaceIK(self.tree, dt, max_speed=description.max_joint_speed, damping=1e-3)
+        self.ik = NullSpaceIK(dt, standard_limits(self.kinematics, description.max_joint_speed), damping=1e-3)
         self.q = description.rest_vector(self.kinematics.joint_names)
+        self.configuration = Configuration(self.tree, self.q)
         nv = self.kinematics.nv
         arm_joints = {self.kinematics.joint_index(j) for arm in description.arms.values() for j in arm.joints}
         trunk = [i for i in range(nv) if i not in arm_joints]
@@ -85,8 +88,7 @@ class TutorModel:
             Goal(self._tasks[part], to_base[:3, :3] @ position + to_base[:3, 3])
             for part, position in fresh.items()
         ]
-        self.q = self.ik.step(self.q, goals).q
-        self.tree.update(self.q)
+        self.q = self.ik.step(self.configuration, goals).q
         parts = {node: self.base[:3, :3] @ self.tree.position(frame) + self.base[:3, 3] for node, frame in self._frames.items()}
         for node, position in parts.items():
             pose = np.eye(4)

@@ -17,7 +17,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from tutelage.kinematics.configuration import Configuration
 from tutelage.kinematics.ik import Goal, NullSpaceIK
+from tutelage.kinematics.limits import standard_limits
 from tutelage.kinematics.tasks import Inclination, Orientation, Polar, Position, Posture
 from tutelage.kinematics.tree import WORLD, KinematicTree, RobotKinematics, inverse
 from tutelage.scenarios.world import World
@@ -74,9 +76,9 @@ class TutorBody:
         self.base = self.description.base_pose()
         self._to_base = inverse(self.base)
         dt = world.substeps * world.model.opt.timestep
-        self.ik = NullSpaceIK(self.tree, dt, max_speed=self.description.max_joint_speed, damping=1e-3)
+        self.ik = NullSpaceIK(dt, standard_limits(self.kinematics, self.description.max_joint_speed), damping=1e-3)
         self.q = world.tutor_joint_positions()
-        self.tree.update(self.q)
+        self.configuration = Configuration(self.tree, self.q)
         nv = self.kinematics.nv
         rest = self.description.rest_vector(self.kinematics.joint_names)
         self._posture = Goal(Posture(list(range(nv)), nv, name="tutor rest posture"), rest, posture_weight)
@@ -140,7 +142,7 @@ class TutorBody:
             else:
                 heading = self._to_base[:3, :3] @ fingers
                 goals.append(Goal(self._pointing[side], np.array([0.5 * np.pi, np.arctan2(heading[1], heading[0])]), 0.5))
-        self.q = self.ik.step(self.q, goals).q
+        self.q = self.ik.step(self.configuration, goals).q
         self.world.set_tutor_targets(self.q)
 
     def _world(self, frame: str) -> np.ndarray:

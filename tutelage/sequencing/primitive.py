@@ -118,13 +118,13 @@ class AttractorPrimitive(Primitive):
             return Status.DONE
         goals = self.waypoints[self.index]
         controller = ctx.controller
-        if all(controller.converged(g.task.name) for g in goals):
+        if all(controller.converged(g.task.key) for g in goals):
             self.index += 1
             if self.index == len(self.waypoints):
                 return self.finish(ctx)
             self._enter(ctx)
             return Status.RUNNING
-        if all(controller.active[g.task.name].attractor.settled(g.tolerance) for g in goals):
+        if all(controller.active[g.task.key].attractor.settled(g.tolerance) for g in goals):
             self._stalled_since = ctx.time if self._stalled_since is None else self._stalled_since
             if ctx.time - self._stalled_since > self.stall_time:
                 return self.fail(ctx, "unreachable: " + self._errors(controller, goals))
@@ -134,7 +134,7 @@ class AttractorPrimitive(Primitive):
 
     def finish(self, ctx: RobotContext) -> Status:
         """Called when the last waypoint is reached; the default drops this primitive's tasks."""
-        ctx.controller.drop(*{g.task.name for wp in self.waypoints for g in wp})
+        ctx.controller.drop(*{g.task.key for wp in self.waypoints for g in wp})
         return Status.DONE
 
     def _enter(self, ctx: RobotContext) -> None:
@@ -147,7 +147,7 @@ class AttractorPrimitive(Primitive):
 
     @staticmethod
     def _errors(controller: TaskController, goals: list[TaskGoal]) -> str:
-        return ", ".join(f"{g.task.name} off by {controller.error(g.task.name):.3f}" for g in goals)
+        return ", ".join(f"{g.task.name} off by {controller.error(g.task.key):.3f}" for g in goals)
 
 
 class Sequence(Primitive):

@@ -12,7 +12,7 @@ import math
 
 import numpy as np
 
-from tutelage.kinematics.tasks import Gaze, Inclination, Orientation, Polar, Position, Posture
+from tutelage.kinematics.tasks import Gaze, GazeKey, Inclination, Orientation, Polar, Position, Posture
 from tutelage.kinematics.tree import WORLD, cross, inverse
 from tutelage.memory.pom import PersistentObjectMemory, feature_frame
 from tutelage.sequencing.primitive import AttractorPrimitive, Primitive, RobotContext, Status, TaskGoal
@@ -78,8 +78,7 @@ class LookAt(Primitive):
 
     def start(self, ctx: RobotContext) -> None:
         camera = ctx.pom.robot.description.head.optical_frame
-        for name in [n for n in ctx.controller.active if n.startswith(f"gaze({camera}")]:
-            ctx.controller.drop(name)
+        ctx.controller.drop(*(k for k in ctx.controller.active if isinstance(k, GazeKey) and k.camera_frame == camera))
         ctx.controller.pursue(Gaze(camera, self.frame), np.zeros(2), weight=0.5, tolerance=0.05, max_speed=1.0)
 
     def tick(self, ctx: RobotContext) -> Status:
@@ -248,14 +247,14 @@ class Release(AttractorPrimitive):
         self._holds = {n: [Position(feature_frame(n, "bottom")), Orientation(n)] for n in held}
         for tasks in self._holds.values():
             for task in tasks:
-                ctx.controller.pursue(task, task.value(ctx.pom.tree))
+                ctx.controller.hold(task)
 
     def tick(self, ctx: RobotContext) -> Status:
         if self._open_at is not None:
             if ctx.time < self._open_at:
                 return Status.RUNNING
             self._open_at = None
-            ctx.controller.drop(*(task.name for task in self._holds.pop(self.obj)))
+            ctx.controller.drop(*(task.key for task in self._holds.pop(self.obj)))
             ctx.hands.open(self.side)
             ctx.pom.release(self.obj, onto=self.onto)
             if ctx.collision is not None:
@@ -272,7 +271,7 @@ class Release(AttractorPrimitive):
 
     def finish(self, ctx: RobotContext) -> Status:
         status = super().finish(ctx)
-        ctx.controller.drop(*(task.name for tasks in self._holds.values() for task in tasks))
+        ctx.controller.drop(*(task.key for tasks in self._holds.values() for task in tasks))
         ctx.pom.tree.remove(grasp_target_frame(self.obj, self.side))
         if ctx.collision is not None:
             ctx.collision.unignore(f"{self.side}_hand", self.obj)

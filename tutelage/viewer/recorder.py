@@ -212,7 +212,7 @@ class RunRecorder:
 
     def _state(self, session: Any) -> dict[str, Any]:
         pom = session.pom
-        tasks = list(session.controller.active)
+        tasks = session.controller.names()
         state: dict[str, Any] = {
             "held": {side: pom.held_by(side) for side in pom.robot.description.hands},
             "tasks": tasks,
