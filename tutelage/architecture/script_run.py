@@ -4,9 +4,8 @@
 
 `tutelage run FILE.toml` plays the script (format: tutelage.scenarios.tutor_script)
 against the robot. What the robot does meanwhile is its `Behaviour`, called before
-every control period: here it watches (`Watching`: it looks at the tutor at first,
-then its head follows its attention), while it senses, attends and recognises the
-tutor's postures. The interactive learning session is another behaviour on the same
+every control period: here it watches (`Watching`: it looks at the tutor, and at what
+the tutor handles), while it senses, attends and recognises the tutor's postures. The interactive learning session is another behaviour on the same
 run: a state chart that learns from the script's demonstrations.
 
 The result holds what the robot perceived as it happened (posture events and
@@ -48,16 +47,33 @@ class Behaviour(Protocol):
 
 
 class Watching:
-    """The robot watches: it looks at the tutor for the first `greeting` seconds [s], then follows its attention."""
+    """The robot watches: it looks at the tutor, except while a tutor's hand is at an object, when it follows its attention.
 
-    def __init__(self, greeting: float = GREETING) -> None:
+    It looks at the tutor for the first `greeting` seconds [s] in any case (and so finds
+    the tutor), and whenever, as its memory has it, neither of the tutor's hands is
+    within `reach` [m] of an object: then the tutor may be asking something by a posture
+    or pointing, which the head camera sees only with the tutor in view. With a hand at
+    an object (a demonstration, a tap, a shake), the head follows its attention, which
+    keeps that object and the hand in view.
+    """
+
+    def __init__(self, greeting: float = GREETING, reach: float = 0.15) -> None:
         self.greeting = greeting
+        self.reach = reach
 
     def start(self, session: Session) -> None:
         session.follow_attention()
 
     def step(self, session: Session) -> None:
-        session.attention.waiting_for_tutor = session.world.time < self.greeting
+        session.attention.waiting_for_tutor = session.world.time < self.greeting or not self._handling(session)
+
+    def _handling(self, session: Session) -> bool:
+        """Whether a tutor's hand is within `reach` of an object (as the POM holds both)."""
+        pom = session.pom
+        if pom.tutor is None:
+            return False
+        hands = [pom.tutor.parts[f"{side}_hand"] for side in ("left", "right")]
+        return any(np.linalg.norm(hand - pom.pose(name)[:3, 3]) < self.reach for hand in hands for name in pom.objects)
 
 
 class Progress:
