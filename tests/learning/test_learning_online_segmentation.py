@@ -56,7 +56,8 @@ def test_events_arrive_within_a_velocity_window_and_an_evaluation_period():
     times, hand, cup = _stream([(0.5, [0.5, -0.3, offline.TABLE + 0.06])], 5.0, 0)
     for arrived, event in _online(times, hand, cup):
         lag = arrived - (event.time if event.kind == "ended" else event.start)
-        assert lag <= 0.1 + 5 / RATE + 0.3 + 1e-9  # half a window + one evaluation period (+ min duration for a start)
+        # half a velocity window + one evaluation period, + the minimum duration for a start, the merge gap for an end
+        assert lag <= 0.1 + 5 / RATE + (0.3 if event.kind == "started" else 0.8) + 1e-9
 
 
 def test_a_hand_resting_far_away_gives_no_event():
@@ -71,3 +72,11 @@ def test_samples_must_come_in_time_order():
     segmenter.push(1.0, {}, {})
     with pytest.raises(ValueError, match="increasing time"):
         segmenter.push(1.0, {}, {})
+
+
+def test_a_short_dip_of_the_correlation_does_not_end_the_segment():
+    times, hand, cup = _stream([(0.5, [0.5, -0.3, offline.TABLE + 0.06])], 5.0, 0)
+    carrying = (times > 1.9) & (times < 2.15)  # the hand and cup pause together mid-carry
+    hand[carrying], cup[carrying] = hand[carrying][0], cup[carrying][0]
+    kinds = [e.kind for _, e in _online(times, hand, cup)]
+    assert kinds == ["started", "ended"]

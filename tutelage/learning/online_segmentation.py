@@ -4,7 +4,8 @@
 time (the short-term memory's rate) and reports a `SegmentEvent` as soon as the
 correlation f of a hand and an object rises to the start threshold ("started") or
 falls below the end threshold ("ended"), with the same hysteresis and minimum
-duration as `threshold_segments`.
+duration as `threshold_segments`, and one more rule for live use: a dip of f shorter
+than `merge_gap` does not end a segment.
 
 f at a sample needs the smoothed velocities around it, so a sample is final only once
 half a velocity window of later samples has arrived: events come that much late
@@ -42,6 +43,7 @@ class SegmentEvent:
 class _Open:
     start: float
     reported: bool
+    below_since: float | None = None  # f fell below the end threshold then; the segment may still go on
 
 
 class OnlineSegmenter:
@@ -53,6 +55,10 @@ class OnlineSegmenter:
         params: the constants and thresholds of `SegmentationParams`.
         evaluate_every: samples between evaluations of f.
         gate_distance: [m] hand-object centre distance beyond which f is taken as 0.
+        merge_gap: [s] a segment whose f rises to the start threshold again within this
+            long after falling below the end threshold goes on (a human carry slows
+            down, e.g. at the top of its arc, without ending); "ended" comes this much
+            later, stamped with the time f first fell.
     """
 
     def __init__(
@@ -62,7 +68,9 @@ class OnlineSegmenter:
         params: SegmentationParams = SegmentationParams(),
         evaluate_every: int = 5,
         gate_distance: float = 0.25,
+        merge_gap: float = 0.8,
     ) -> None:
+        self.merge_gap = merge_gap
         self.hands = dict(hands)
         self.objects = {name: (shape, np.asarray(offset, dtype=float)) for name, (shape, offset) in objects.items()}
         self.params = params
@@ -152,14 +160,21 @@ class OnlineSegmenter:
         for time, value in zip(times[judged], f[judged]):
             self.last_f[pair] = float(value)
             segment = self._open.get(pair)
-            if segment is None and value >= self.params.start_threshold:
-                self._open[pair] = _Open(float(time), reported=False)
-            elif segment is not None and value < self.params.end_threshold:
+            if segment is None:
+                if value >= self.params.start_threshold:
+                    self._open[pair] = _Open(float(time), reported=False)
+                continue
+            if segment.below_since is None:
+                if value < self.params.end_threshold:
+                    segment.below_since = float(time)
+            elif value >= self.params.start_threshold:
+                segment.below_since = None
+            elif time - segment.below_since > self.merge_gap:
                 del self._open[pair]
                 if segment.reported:
-                    events.append(SegmentEvent("ended", float(time), hand, obj, segment.start))
-            segment = self._open.get(pair)
-            if segment is not None and not segment.reported and time - segment.start >= self.params.min_duration:
+                    events.append(SegmentEvent("ended", segment.below_since, hand, obj, segment.start))
+                continue
+            if segment.below_since is None and not segment.reported and time - segment.start >= self.params.min_duration:
                 segment.reported = True
                 events.append(SegmentEvent("started", segment.start, hand, obj, segment.start))
         return events

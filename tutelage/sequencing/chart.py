@@ -31,7 +31,8 @@ The shape (ids as in `describe_chart`):
 
 The same posture means different things by state: the left hand is "remember" in
 `confirm`, "one-handed" in `watching`/`await_instruction`/`failure`, and "go on" in a
-`*_stopped` state (resuming the step that was stopped, through the history state).
+`*_stopped` state (resuming the step that was stopped, through the history state); the
+right hand is "ignore" in `confirm` and "stop" while a movement runs.
 """
 
 from __future__ import annotations
@@ -267,7 +268,8 @@ def _sequence_state(sequence: MovementSequence, chart: _Declaration, failures: M
             chart.on(trigger, steps[state_id], failures[f"{step.kind}_failed"], cond="is_own", on="say_failure")
     for trigger in ("failed", "timed_out"):
         chart.on(trigger, state, failures["sequence_failed"], cond="is_own", on="say_failure")
-    chart.on(Posture.STOP.value, holder, stopped, on="say_stopped")
+    for stop in (Posture.STOP.value, Posture.RIGHT.value):  # while moving, the right hand means "stop"
+        chart.on(stop, holder, stopped, on="say_stopped")
     chart.on(Posture.LEFT.value, stopped, history)
     return state
 

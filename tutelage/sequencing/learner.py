@@ -30,6 +30,8 @@ MIN_DEMONSTRATIONS = 3
 """Fewer remembered demonstrations than this and the robot asks for another."""
 CLEAR_LEAD = 1.15
 """The best space is clearly ahead when its score is this many times that of every space outside its mirror pair."""
+MIN_DISPLACEMENT = 0.03
+"""[m] a demonstration moves L1 at least this far relative to L2 (a shake ends where it began)."""
 END_SPREAD = 0.01
 """[m] RMS spread of the demonstrations' end points (in the skill's space) above which the robot asks for more."""
 
@@ -64,7 +66,12 @@ def demonstration_from_memory(
         description = pom.description(name)
         features = {f: description.feature_point(f) for f in FEATURE_POINTS}
         tracks.append(ObjectTrack(positions, rotations, features))
-    return Demonstration(window.times, tracks[0], tracks[1], label)
+    demonstration = Demonstration(window.times, tracks[0], tracks[1], label)
+    relation = np.einsum("nji,nj->ni", tracks[1].rotations, tracks[0].positions - tracks[1].positions)
+    moved_by = float(np.linalg.norm(relation[-1] - relation[0]))
+    if moved_by < MIN_DISPLACEMENT:
+        raise NotADemonstration(f"{label}: {l1} ended {moved_by * 100:.1f} cm from where it began relative to {l2}")
+    return demonstration
 
 
 @dataclass(frozen=True)

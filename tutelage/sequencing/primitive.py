@@ -68,6 +68,12 @@ class Primitive(ABC):
     def tick(self, ctx: RobotContext) -> Status:
         """Called every control period while active."""
 
+    def stop(self, ctx: RobotContext) -> None:
+        """Called when the primitive is preempted (its chart state is left): drop the tasks it set.
+
+        Held objects stay held: stopping a movement is not letting go.
+        """
+
     def fail(self, ctx: RobotContext, reason: str) -> Status:
         self.failure = f"{self.name}: {reason}"
         ctx.say(f"FAILED {self.failure}")
@@ -134,8 +140,11 @@ class AttractorPrimitive(Primitive):
 
     def finish(self, ctx: RobotContext) -> Status:
         """Called when the last waypoint is reached; the default drops this primitive's tasks."""
-        ctx.controller.drop(*{g.task.key for wp in self.waypoints for g in wp})
+        self.stop(ctx)
         return Status.DONE
+
+    def stop(self, ctx: RobotContext) -> None:
+        ctx.controller.drop(*{g.task.key for wp in self.waypoints for g in wp})
 
     def _enter(self, ctx: RobotContext) -> None:
         self._since = ctx.time
@@ -176,6 +185,10 @@ class Sequence(Primitive):
             self._start_current(ctx)
         return Status.DONE
 
+    def stop(self, ctx: RobotContext) -> None:
+        if self.index < len(self.steps):
+            self.steps[self.index].stop(ctx)
+
     def _start_current(self, ctx: RobotContext) -> None:
         if self.index < len(self.steps):
             ctx.say(f"start {self.steps[self.index].name}")
@@ -195,6 +208,11 @@ class Parallel(Primitive):
         for branch in self.branches:
             branch.start(ctx)
 
+    def stop(self, ctx: RobotContext) -> None:
+        for i, branch in enumerate(self.branches):
+            if i not in self._done:
+                branch.stop(ctx)
+
     def tick(self, ctx: RobotContext) -> Status:
         for i, branch in enumerate(self.branches):
             if i in self._done:
@@ -202,6 +220,8 @@ class Parallel(Primitive):
             status = branch.tick(ctx)
             if status is Status.FAILED:
                 self.failure = branch.failure
+                self._done.add(i)
+                self.stop(ctx)  # the other branches' tasks go with the failure
                 return Status.FAILED
             if status is Status.DONE:
                 self._done.add(i)

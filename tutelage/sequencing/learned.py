@@ -1,0 +1,141 @@
+"""The learned movement primitive: a `LearnedSkill` executed on the linked objects (Sect. 5.1, 5.4).
+
+The skill's positional space, e.g. `L1.bottom@L2.top`, becomes the relative position
+task of eq. (11)-(12) between the feature frames of whatever objects are linked as L1
+and L2 when the primitive starts (roles, never names). Through the body schema the
+same task works one-handed (the frame object stands on the table) and bimanually
+(both objects hang from the hands): the IK moves whatever chains carry the two frames.
+
+Tracking is time-indexed: at time t of the movement the target is the GMR mean mu(t),
+weighted per axis by the GMR's spread, W_t ~ Sigma_t^-1 (eq. 10, its diagonal): where
+the demonstrations agreed the robot follows tightly, where they varied it may deviate.
+The robot does not start where the tutor did (it has just lifted the object), so the
+start offset x(0) - mu(0) is faded out as the spread shrinks towards its final value:
+
+    x*(t) = mu(t) + s(t) (x(0) - mu(0)),   s(t) = (sigma(t) - sigma(T)) / (sigma(0) - sigma(T)),
+
+made non-increasing, so the consistent end of the movement is reproduced exactly. The
+time base is stretched where the mean would move faster than the robot's task speed.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from tutelage.kinematics.tasks import Inclination, Position
+from tutelage.learning.skill import LearnedSkill
+from tutelage.learning.task_space_pool import TaskSpace
+from tutelage.memory.pom import feature_frame
+from tutelage.sequencing.primitive import Primitive, RobotContext, Status
+
+UPRIGHT = np.zeros(1)
+
+
+class LearnedMovement(Primitive):
+    """Track a learned skill's GMR on the objects linked now.
+
+    Args:
+        skill: the learned skill (its positional space relates L1 and L2).
+        max_speed: [m/s] the fastest the task's target may move; slower skills keep their timing.
+        tolerance: [m] of the final relative position.
+        min_weight: the smallest per-axis weight (the loosest phase), in (0, 1].
+        timeout: [s] after the (stretched) duration to reach the final position.
+    """
+
+    def __init__(
+        self,
+        skill: LearnedSkill,
+        max_speed: float = 0.15,
+        tolerance: float = 0.004,
+        min_weight: float = 0.1,
+        timeout: float = 4.0,
+    ) -> None:
+        self.skill = skill
+        self.space = TaskSpace.parse(skill.task_space)
+        self.max_speed, self.tolerance, self.min_weight, self.timeout = max_speed, tolerance, min_weight, timeout
+        self.name = f"learned {skill.name} in {skill.task_space}"
+        self.objects: dict[str, str] = {}
+        self.task: Position | None = None
+        self._keep: list[tuple[object, np.ndarray, float]] = []
+        self._start = 0.0
+
+    def start(self, ctx: RobotContext) -> None:
+        linked = ctx.pom.linked
+        missing = [role for role in (self.space.point_object, self.space.frame_object) if linked.get(role) is None]
+        if missing:
+            self.task = None
+            self.failure = f"{self.name}: no object is linked as {', '.join(missing)}"
+            return
+        self.objects = {role: linked[role] for role in (self.space.point_object, self.space.frame_object)}
+        point = feature_frame(self.objects[self.space.point_object], self.space.point_feature)
+        frame = feature_frame(self.objects[self.space.frame_object], self.space.frame_feature)
+        self.task = Position(point, relative_to=frame)
+        self._plan(self.task.value(ctx.pom.tree))
+        self._keep = self._keep_upright(ctx)
+        self._start = ctx.time
+        if ctx.collision is not None:
+            ctx.collision.ignore(*self.objects.values())
+        ctx.say(f"{self.name}: {self.space.point_object} = {self.objects[self.space.point_object]}, "
+                f"{self.space.frame_object} = {self.objects[self.space.frame_object]}, {self.duration:.1f} s")
+
+    def _plan(self, x0: np.ndarray) -> None:
+        """The target x*(t) (Q, 3) and weights (Q, 3) on the skill's time base, stretched to be reachable."""
+        skill = self.skill
+        series = skill.reproduce()
+        spread = np.sqrt(np.einsum("tii->t", series.covariances))
+        fade = (spread - spread[-1]) / max(spread[0] - spread[-1], 1e-9)
+        fade = np.minimum.accumulate(np.clip(fade, 0.0, 1.0))
+        self.targets = series.means + fade[:, None] * (x0 - series.means[0])
+        axis_spread = np.sqrt(np.einsum("tii->ti", series.covariances))
+        self.weights = np.clip(axis_spread.min() / axis_spread, self.min_weight, 1.0)
+        step = np.diff(self.targets, axis=0)
+        speed = np.linalg.norm(step, axis=1) / (skill.duration / (skill.time_steps - 1))
+        self.stretch = max(1.0, float(speed.max()) / self.max_speed)
+        self.duration = skill.duration * self.stretch
+
+    def _keep_upright(self, ctx: RobotContext) -> list[tuple[object, np.ndarray, float]]:
+        """Both objects stay upright; an object held in the other hand also keeps its place (Fig. 8b)."""
+        keep: list[tuple[object, np.ndarray, float]] = []
+        for obj in self.objects.values():
+            if ctx.pom.holder(obj) is not None:
+                keep.append((Inclination(obj), UPRIGHT, 1.0))
+        if all(ctx.pom.holder(obj) is not None for obj in self.objects.values()):
+            frame_object = self.objects[self.space.frame_object]
+            bottom = Position(feature_frame(frame_object, "bottom"))
+            keep.append((bottom, ctx.pom.pose(bottom.frame)[:3, 3].copy(), 0.3))
+        return keep
+
+    def target_at(self, t: float) -> tuple[np.ndarray, np.ndarray]:
+        """x*(t) (3,) and its per-axis weights (3,) at movement time t [s] (clamped to the end)."""
+        u = min(max(t / self.duration, 0.0), 1.0) * (len(self.targets) - 1)
+        i = min(int(u), len(self.targets) - 2)
+        a = u - i
+        return (1 - a) * self.targets[i] + a * self.targets[i + 1], (1 - a) * self.weights[i] + a * self.weights[i + 1]
+
+    def tick(self, ctx: RobotContext) -> Status:
+        if self.task is None:
+            return self.fail(ctx, self.failure.split(": ", 1)[-1])
+        t = ctx.time - self._start
+        target, weights = self.target_at(t)
+        controller = ctx.controller
+        controller.pursue(self.task, target, weight=weights, tolerance=self.tolerance, omega=10.0,
+                          max_speed=2.0 * self.max_speed)
+        for task, value, weight in self._keep:
+            controller.pursue(task, value, weight=weight, tolerance=0.05, max_speed=0.8)
+        if t < self.duration:
+            return Status.RUNNING
+        if controller.converged(self.task.key):
+            self.stop(ctx)
+            return Status.DONE
+        if t > self.duration + self.timeout:
+            error = controller.error(self.task.key)
+            return self.fail(ctx, f"{self.skill.task_space} still off by {error * 100:.1f} cm after "
+                                  f"{self.duration + self.timeout:.1f} s")
+        return Status.RUNNING
+
+    def stop(self, ctx: RobotContext) -> None:
+        """Drop the primitive's tasks (leaving its state, or done); the objects stay held."""
+        if self.task is not None:
+            ctx.controller.drop(self.task.key, *(task.key for task, _, _ in self._keep))
+            if ctx.collision is not None:
+                ctx.collision.unignore(*self.objects.values())
