@@ -11,25 +11,21 @@ tree nodes "tutor.head", "tutor.left_hand", "tutor.right_hand", "tutor.left_shou
 and "tutor.right_shoulder".
 
 Where the tutor stands is estimated once, from the first sight of the head: the
-tutor is assumed to stand upright facing the robot.
+tutor is assumed to stand upright facing the robot. The kinematics (model, stance,
+the IK of head and hands with human joint and speed limits) are
+`tutelage.kinematics.tutor.TutorKinematics`, the same the world's tutor body moves by.
 """
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
-from tutelage.kinematics.configuration import Configuration
-from tutelage.kinematics.ik import Goal, NullSpaceIK
-from tutelage.kinematics.limits import standard_limits
-from tutelage.kinematics.tasks import Position, Posture
 from tutelage.description.tutor import TutorDescription
-from tutelage.kinematics.tree import WORLD, KinematicTree, RobotKinematics, inverse
+from tutelage.kinematics.ik import Goal
+from tutelage.kinematics.tasks import Posture
+from tutelage.kinematics.tree import WORLD
+from tutelage.kinematics.tutor import PARTS, TutorKinematics
 from tutelage.memory.pom import PersistentObjectMemory, TutorState
-
-PART_FRAMES = {"head": "head", "left_hand": "left", "right_hand": "right"}
-NODES = ("head", "left_hand", "right_hand", "left_shoulder", "right_shoulder")
 
 
 class TutorModel:
@@ -46,65 +42,43 @@ class TutorModel:
         self.pom = pom
         self.description = description
         self.stale = stale
-        self.kinematics = RobotKinematics(description)
-        self.tree = KinematicTree(self.kinematics)
-        self.ik = NullSpaceIK(dt, standard_limits(self.kinematics, description.max_joint_speed), damping=1e-3)
-        self.q = description.rest_vector(self.kinematics.joint_names)
-        self.configuration = Configuration(self.tree, self.q)
-        nv = self.kinematics.nv
-        arm_joints = {self.kinematics.joint_index(j) for arm in description.arms.values() for j in arm.joints}
+        self.kinematics = TutorKinematics(description, dt)
+        model = self.kinematics.kinematics
+        nv = model.nv
+        arm_joints = {model.joint_index(j) for arm in description.arms.values() for j in arm.joints}
         trunk = [i for i in range(nv) if i not in arm_joints]
         arms = sorted(arm_joints)
+        rest = self.kinematics.rest
         # The trunk keeps upright unless the head is seen elsewhere; the arms go where the hands are.
         self._postures = [
-            Goal(Posture(trunk, nv, name="tutor model trunk"), self.q[trunk], 0.3),
-            Goal(Posture(arms, nv, name="tutor model arms"), self.q[arms], 0.03),
+            Goal(Posture(trunk, nv, name="tutor model trunk"), rest[trunk], 0.3),
+            Goal(Posture(arms, nv, name="tutor model arms"), rest[arms], 0.03),
         ]
-        self._tasks = {
-            "head": Position(description.head),
-            "left_hand": Position(description.arm("left").palm),
-            "right_hand": Position(description.arm("right").palm),
-        }
-        self._frames = {
-            "head": description.head,
-            "left_hand": description.arm("left").palm,
-            "right_hand": description.arm("right").palm,
-            "left_shoulder": description.arm("left").shoulder,
-            "right_shoulder": description.arm("right").shoulder,
-        }
         self.base: np.ndarray | None = None
+
+    @property
+    def q(self) -> np.ndarray:
+        """The fitted joint angles [rad], shape (nv,)."""
+        return self.kinematics.q
 
     def update(self, time: float) -> TutorState | None:
         """One IK step towards the fresh percepts; writes and returns the tutor's state (None before the head is seen)."""
         fresh = {part: p.position for part, p in self.pom.tutor_percepts.items() if time - p.time <= self.stale}
+        kinematics = self.kinematics
         if self.base is None:
             if "head" not in fresh:
                 return None
-            self.base = self._stance(fresh["head"])
-            for node in NODES:
-                self.pom.tree.add(f"tutor.{node}", WORLD, np.eye(4))
-        to_base = inverse(self.base)
-        goals = self._postures + [
-            Goal(self._tasks[part], to_base[:3, :3] @ position + to_base[:3, 3])
-            for part, position in fresh.items()
-        ]
-        self.q = self.ik.step(self.configuration, goals).q
-        parts = {node: self.base[:3, :3] @ self.tree.position(frame) + self.base[:3, 3] for node, frame in self._frames.items()}
-        for node, position in parts.items():
+            self.base = kinematics.stance_under(fresh["head"])
+            kinematics.place(self.base)
+            for part in PARTS:
+                self.pom.tree.add(f"tutor.{part}", WORLD, np.eye(4))
+        goals = self._postures + [kinematics.part_goal(part, position) for part, position in fresh.items()]
+        q = kinematics.step(goals)
+        parts = {part: kinematics.world_position(kinematics.frame(part)) for part in PARTS}
+        for part, position in parts.items():
             pose = np.eye(4)
             pose[:3, 3] = position
-            self.pom.tree.set_world_pose(f"tutor.{node}", pose)
-        state = TutorState(time, self.q.copy(), self.base.copy(), parts, frozenset(fresh))
+            self.pom.tree.set_world_pose(f"tutor.{part}", pose)
+        state = TutorState(time, q.copy(), self.base.copy(), parts, frozenset(fresh))
         self.pom.tutor = state
         return state
-
-    def _stance(self, head: np.ndarray) -> np.ndarray:
-        """Where the tutor stands, (4, 4): upright, facing the robot, under the seen head."""
-        yaw = math.atan2(-head[1], -head[0])
-        c, s = math.cos(yaw), math.sin(yaw)
-        base = np.eye(4)
-        base[:3, :3] = [[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]]
-        self.tree.update(self.q)
-        head_in_base = self.tree.position(self.description.head)
-        base[:2, 3] = head[:2] - base[:2, :2] @ head_in_base[:2]
-        return base

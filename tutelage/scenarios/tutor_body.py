@@ -7,8 +7,9 @@ relaxed posture. Gestures may add a hand's orientation: its fingers kept level
 near the table, or its whole rotation held while it carries an object, so that the
 object stays upright (or tilts, when pouring).
 
-The tutor uses the same kinematics library as the robot's controller (kinematic tree,
-task descriptors, null-space IK); it shares no state with the robot's mind.
+The kinematics (model, stance, the IK of head and hands with human joint and speed
+limits) are `tutelage.kinematics.tutor.TutorKinematics`, the same the robot's tutor
+model fits to what it senses; the two share no state.
 """
 
 from __future__ import annotations
@@ -17,11 +18,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from tutelage.kinematics.configuration import Configuration
-from tutelage.kinematics.ik import Goal, NullSpaceIK
-from tutelage.kinematics.limits import standard_limits
+from tutelage.kinematics.ik import Goal
 from tutelage.kinematics.tasks import Inclination, Orientation, Polar, Position, Posture
-from tutelage.kinematics.tree import WORLD, KinematicTree, RobotKinematics, inverse
+from tutelage.kinematics.tree import WORLD, inverse
+from tutelage.kinematics.tutor import TutorKinematics
 from tutelage.scenarios.world import World
 
 
@@ -69,21 +69,13 @@ class TutorBody:
         if world.tutor is None:
             raise ValueError("the world has no tutor to move")
         self.description = world.tutor
-        self.kinematics = RobotKinematics(self.description)
-        if self.kinematics.joint_names != world.tutor_servos.joint_names:
-            raise ValueError("the tutor's Pinocchio and MuJoCo joints differ in order")
-        self.tree = KinematicTree(self.kinematics)
-        self.base = self.description.base_pose()
-        self._to_base = inverse(self.base)
         dt = world.substeps * world.model.opt.timestep
-        self.ik = NullSpaceIK(dt, standard_limits(self.kinematics, self.description.max_joint_speed), damping=1e-3)
-        self.q = world.tutor_joint_positions()
-        self.configuration = Configuration(self.tree, self.q)
-        nv = self.kinematics.nv
-        rest = self.description.rest_vector(self.kinematics.joint_names)
-        self._posture = Goal(Posture(list(range(nv)), nv, name="tutor rest posture"), rest, posture_weight)
-        self._head = Position(self.description.head)
-        self._palms = {side: Position(arm.palm) for side, arm in self.description.arms.items()}
+        self.kinematics = TutorKinematics(self.description, dt, world.tutor_joint_positions())
+        if self.kinematics.kinematics.joint_names != world.tutor_servos.joint_names:
+            raise ValueError("the tutor's Pinocchio and MuJoCo joints differ in order")
+        self.tree = self.kinematics.tree
+        nv = self.kinematics.kinematics.nv
+        self._posture = Goal(Posture(list(range(nv)), nv, name="tutor rest posture"), self.kinematics.rest, posture_weight)
         self._orientations = {}
         self._levels = {}
         self._pointing = {}
@@ -93,6 +85,16 @@ class TutorBody:
             self._orientations[side] = Orientation(arm.palm, relative_to=f"hold.{side}")
             self._levels[side] = Inclination(arm.palm, (0.0, 0.0, -1.0))
             self._pointing[side] = Polar(arm.palm, (0.0, 0.0, -1.0))
+
+    @property
+    def base(self) -> np.ndarray:
+        """Where the tutor stands: world-from-base (4, 4)."""
+        return self.kinematics.base
+
+    @property
+    def q(self) -> np.ndarray:
+        """The commanded joint angles [rad], shape (nv,)."""
+        return self.kinematics.q
 
     def hold(self, side: str, palm: np.ndarray, obj: np.ndarray) -> None:
         """The hand on `side` now holds an object: its world pose `obj` (4, 4) relative to the palm's `palm` (4, 4)."""
@@ -108,45 +110,40 @@ class TutorBody:
 
     def effectors(self) -> EffectorTargets:
         """Where head and hands (palm, or held object) are now, at the commanded posture, in the world."""
-        self.tree.update(self.q)
-        hands = {side: self._world(self._hand_frame(side)) for side in self._palms}
-        return EffectorTargets(self._world(self.description.head), hands)
+        world = self.kinematics.world_position
+        hands = {side: world(self._hand_frame(side)) for side in self.description.arms}
+        return EffectorTargets(world(self.description.head), hands)
 
     def _hand_frame(self, side: str) -> str:
-        return f"held.{side}" if side in self._holding else self._palms[side].frame
+        return f"held.{side}" if side in self._holding else self.description.arm(side).palm
 
     def palm_rotation(self, side: str) -> np.ndarray:
         """World rotation (3, 3) of the palm on `side` at the commanded posture."""
-        self.tree.update(self.q)
-        return self.base[:3, :3] @ self.tree.pose(self.description.arm(side).palm)[:3, :3]
+        return self.kinematics.world_rotation(self.description.arm(side).palm)
 
     def shoulder(self, side: str) -> np.ndarray:
         """World position (3,) of the shoulder on `side` at the commanded posture."""
-        self.tree.update(self.q)
-        return self._world(self.description.arm(side).shoulder)
+        return self.kinematics.world_position(self.description.arm(side).shoulder)
 
     def track(self, targets: EffectorTargets) -> None:
         """One control period of IK towards `targets`; sends the joint targets to the servos."""
-        goals = [self._posture, Goal(self._head, self._to_base_point(targets.head), self.head_weight)]
+        kinematics = self.kinematics
+        goals = [self._posture, kinematics.part_goal("head", targets.head, self.head_weight)]
         for side, position in targets.hands.items():
-            task = self._palms[side] if side not in self._holding else Position(f"held.{side}")
-            goals.append(Goal(task, self._to_base_point(position)))
+            if side in self._holding:
+                goals.append(Goal(Position(f"held.{side}"), kinematics.to_base(position)))
+            else:
+                goals.append(kinematics.part_goal(f"{side}_hand", position))
+        to_base = inverse(kinematics.base)[:3, :3]
         for side, rotation in targets.hand_rotations.items():
             hold = np.eye(4)
-            hold[:3, :3] = self._to_base[:3, :3] @ rotation
+            hold[:3, :3] = to_base @ rotation
             self.tree.set_world_pose(f"hold.{side}", hold)
             goals.append(Goal(self._orientations[side], np.zeros(3), weight=0.5))
         for side, fingers in targets.level_hands.items():
             if fingers is None:
                 goals.append(Goal(self._levels[side], np.array([0.5 * np.pi]), weight=0.5))
             else:
-                heading = self._to_base[:3, :3] @ fingers
+                heading = to_base @ fingers
                 goals.append(Goal(self._pointing[side], np.array([0.5 * np.pi, np.arctan2(heading[1], heading[0])]), 0.5))
-        self.q = self.ik.step(self.configuration, goals).q
-        self.world.set_tutor_targets(self.q)
-
-    def _world(self, frame: str) -> np.ndarray:
-        return self.base[:3, :3] @ self.tree.position(frame) + self.base[:3, 3]
-
-    def _to_base_point(self, point: np.ndarray) -> np.ndarray:
-        return self._to_base[:3, :3] @ point + self._to_base[:3, 3]
+        self.world.set_tutor_targets(kinematics.step(goals))
