@@ -241,7 +241,7 @@ class Release(AttractorPrimitive):
     def start(self, ctx: RobotContext) -> None:
         self.obj = ctx.pom.held_by(self.side)
         if self.obj is None:
-            raise ValueError(f"the {self.side} hand holds nothing to release")
+            return  # the first tick fails, saying why
         self._open_at = ctx.time + self.settle_time
         held = [n for n in ctx.pom.objects if ctx.pom.holder(n) is not None]
         self._holds = {n: [Position(feature_frame(n, "bottom")), Orientation(n)] for n in held}
@@ -250,6 +250,8 @@ class Release(AttractorPrimitive):
                 ctx.controller.hold(task)
 
     def tick(self, ctx: RobotContext) -> Status:
+        if self.obj is None:
+            return self.fail(ctx, f"the {self.side} hand holds nothing to release")
         if self._open_at is not None:
             if ctx.time < self._open_at:
                 return Status.RUNNING
