@@ -14,26 +14,36 @@ from tutelage.learning.synthetic import minimum_jerk, pouring_demonstrations, st
 from tutelage.learning.task_space_pool import TaskSpace, project
 
 
+SEEDS = range(6)
+"""Seeds of the synthesised demonstrations: the properties below hold for each, whatever its numbers.
+
+Which of a mirror pair leads (L2.top@L1.bottom or L1.bottom@L2.top) changes with the
+seed, by a few per cent; that the pair leads, far ahead of the centres, does not.
+"""
+BOTTOM_ON_TOP = {"L1.bottom@L2.top", "L2.top@L1.bottom"}
+CENTRES = ("L1.center@L2.center", "L2.center@L1.center")
+
+
 def _centre_to_centre(selection):
-    return [s for s in selection.positions if s.name in ("L1.center@L2.center", "L2.center@L1.center")]
+    return [s for s in selection.positions if s.name in CENTRES]
 
 
-@pytest.mark.parametrize("seed", [0, 1])
+@pytest.mark.parametrize("seed", SEEDS)
 def test_stacking_selects_bottom_on_top_well_ahead_of_the_centres(seed):
     selection = select_task_space(stacking_demonstrations(5, np.random.default_rng(seed)))
     names = [s.name for s in selection.positions]
     assert len(names) == 18
-    assert set(names[:2]) == {"L1.bottom@L2.top", "L2.top@L1.bottom"}  # the best and its mirror, as in Fig. 11
+    assert set(names[:2]) == BOTTOM_ON_TOP  # the best and its mirror, as in Fig. 11
     best, centres = selection.positions[0], _centre_to_centre(selection)
     assert best.score > 2.0 * max(s.score for s in centres)
     # Fig. 12: the chosen representation varies less at the end of the movement.
     assert best.terms[-10:].mean() > 0.6 > max(s.terms[-10:].mean() for s in centres)
 
 
-@pytest.mark.parametrize("seed", [0, 1])
+@pytest.mark.parametrize("seed", SEEDS)
 def test_pouring_selects_top_to_top(seed):
     selection = select_task_space(pouring_demonstrations(5, np.random.default_rng(seed)), include_angle=True)
-    assert selection.best in ("L1.top@L2.top", "L2.top@L1.top")
+    assert {s.name for s in selection.positions[:2]} == {"L1.top@L2.top", "L2.top@L1.top"}
     assert selection.positions[0].score > 1.3 * max(s.score for s in _centre_to_centre(selection))
     assert [s.name for s in selection.angles] == ["L1.angle@L2", "L2.angle@L1"]
 
@@ -79,7 +89,7 @@ def test_segments_cut_from_tutor_streams_learn_the_stacking_skill():
         segments = segment(times, hands, objects)
         assert [(s.hand, s.object) for s in segments] == [("right_hand", "L1")]
         demonstrations.append(stream.window(segments[0].start, segments[0].end))
-    assert learn_skill(demonstrations).task_space in ("L1.bottom@L2.top", "L2.top@L1.bottom")
+    assert learn_skill(demonstrations).task_space in BOTTOM_ON_TOP
 
 
 def test_learn_skill_returns_a_deterministic_skill_on_linked_objects():
@@ -88,7 +98,7 @@ def test_learn_skill_returns_a_deterministic_skill_on_linked_objects():
     again = learn_skill(demonstrations, name="stacking", seed=3)
     assert np.array_equal(skill.position.gmm.covariances, again.position.gmm.covariances)
     assert learn_skill(iter(demonstrations), seed=3).demonstrations == skill.demonstrations  # any iterable
-    assert skill.task_space in ("L1.bottom@L2.top", "L2.top@L1.bottom")
+    assert skill.task_space in BOTTOM_ON_TOP
     space = TaskSpace.parse(skill.task_space)
     assert skill.roles == {space.point_object: "point", space.frame_object: "frame"}
     assert next(iter(skill.pool_scores)) == skill.task_space and len(skill.pool_scores) == 18
@@ -98,9 +108,21 @@ def test_learn_skill_returns_a_deterministic_skill_on_linked_objects():
     assert skill.position.responsibility_sums.sum() == pytest.approx(5 * 100)
     reproduction = skill.reproduce()
     assert reproduction.means.shape == (100, 3) and reproduction.covariances.shape == (100, 3, 3)
-    assert np.linalg.norm(reproduction.means[-1]) < 0.01  # ends with the bottom on the top, within 1 cm
-    # The constrained end is reproduced with a tight envelope, the free transport with a wide one.
-    assert np.trace(reproduction.covariances[-1]) < 0.1 * np.trace(reproduction.covariances[30])
+
+
+@pytest.mark.parametrize("seed", SEEDS)
+def test_the_stacking_skill_ends_bottom_on_top_before_and_after_an_update(seed):
+    """The README's recipe: five demonstrations, then a sixth merged incrementally.
+
+    Measured over seeds 0-5: the end within 1.5-5.9 mm of L1's bottom, the end's
+    envelope 0.002-0.066 of the transport's (trace of the covariance at step 30).
+    """
+    demonstrations = stacking_demonstrations(6, np.random.default_rng(seed))
+    skill = learn_skill(demonstrations[:5], name="stacking", seed=seed)
+    for reproduction in (skill.reproduce(), update_skill(skill, demonstrations[5]).reproduce()):
+        assert np.linalg.norm(reproduction.means[-1]) < 0.01  # ends with the bottom on the top, within 1 cm
+        # The constrained end is reproduced with a tight envelope, the free transport with a wide one.
+        assert np.trace(reproduction.covariances[-1]) < 0.1 * np.trace(reproduction.covariances[30])
 
 
 def test_a_skill_in_feature_coordinates_generalises_to_objects_it_has_never_seen():
