@@ -92,11 +92,12 @@ def test_two_demonstrations_in_one_stream_give_two_segments():
     assert all(s.end - s.start > 0.6 for s in segments)
 
 
-def test_a_few_millimetres_of_sensor_noise_keep_the_same_segments():
+@pytest.mark.parametrize("seed", range(5))
+def test_a_few_millimetres_of_sensor_noise_keep_the_same_segments(seed):
     carries = [(0.5, [0.5, -0.3, TABLE + 0.06]), (4.5, [0.4, 0.1, TABLE + 0.06])]
     times, hand, cup = _carry_stream(carries, 9.0)
     clean = segment(times, *map(lambda t: [t], _tracks(hand, cup, times)))
-    rng = np.random.default_rng(7)
+    rng = np.random.default_rng(seed)
     noisy_hand, noisy_cup = _tracks(hand, cup, times, rng, noise=0.003, angle_noise=np.deg2rad(1.0))
     noisy = segment(times, [noisy_hand], [noisy_cup])
     assert len(noisy) == len(clean) == 2
@@ -104,9 +105,10 @@ def test_a_few_millimetres_of_sensor_noise_keep_the_same_segments():
         assert abs(a.start - b.start) < 0.1 and abs(a.end - b.end) < 0.1
 
 
-def test_a_hand_resting_near_a_still_object_scores_about_one_half_and_makes_no_segment():
+@pytest.mark.parametrize("seed", range(5))
+def test_a_hand_resting_near_a_still_object_scores_about_one_half_and_makes_no_segment(seed):
     times = np.arange(0.0, 2.0, 1.0 / RATE)
-    rng = np.random.default_rng(3)
+    rng = np.random.default_rng(seed)
     hand = BodyTrack(
         "hand", HAND, _still(times, [0.5, 0.08, TABLE + 0.06]) + rng.normal(0, 0.002, (times.size, 3)), _identity(times)
     )

@@ -125,15 +125,17 @@ def test_the_stacking_skill_ends_bottom_on_top_before_and_after_an_update(seed):
         assert np.trace(reproduction.covariances[-1]) < 0.1 * np.trace(reproduction.covariances[30])
 
 
-def test_a_skill_in_feature_coordinates_generalises_to_objects_it_has_never_seen():
-    skill = learn_skill(stacking_demonstrations(5, np.random.default_rng(8)), task_space="L1.bottom@L2.top")
+@pytest.mark.parametrize("seed", SEEDS[:3])
+def test_a_skill_in_feature_coordinates_generalises_to_objects_it_has_never_seen(seed):
+    """Measured over seeds 0-5: 1.9-6.8 mm off the holder's top; learned between centres, 40-75 mm."""
+    skill = learn_skill(stacking_demonstrations(5, np.random.default_rng(seed)), task_space="L1.bottom@L2.top")
     # A candle holder: 30 cm tall, its top off-centre, turned, elsewhere on the table.
     rotation = Rotation.from_euler("z", 40, degrees=True).as_matrix()
     position, top = np.array([0.6, -0.2, 0.95]), np.array([0.02, 0.0, 0.15])
     target = skill.reproduce_in_world(position, rotation, top)
     assert np.linalg.norm(target.means[-1] - (position + rotation @ top)) < 0.01
     # Learned between centres, the same skill puts a 4 cm candle's bottom well off the holder's top.
-    centre = learn_skill(stacking_demonstrations(5, np.random.default_rng(8)), task_space="L1.center@L2.center")
+    centre = learn_skill(stacking_demonstrations(5, np.random.default_rng(seed)), task_space="L1.center@L2.center")
     candle_bottom = centre.reproduce_in_world(position, rotation, np.zeros(3)).means[-1] - [0.0, 0.0, 0.02]
     assert np.linalg.norm(candle_bottom - (position + rotation @ top)) > 0.03
 
@@ -145,8 +147,9 @@ def test_the_orientation_model_is_learned_on_request():
     assert len(skill.pool_scores) == 20
 
 
-def test_update_skill_merges_a_new_demonstration_without_the_old_ones():
-    demonstrations = stacking_demonstrations(6, np.random.default_rng(5))
+@pytest.mark.parametrize("seed", SEEDS[:3])
+def test_update_skill_merges_a_new_demonstration_without_the_old_ones(seed):
+    demonstrations = stacking_demonstrations(6, np.random.default_rng(seed))
     skill = learn_skill(demonstrations[:3], seed=0)
     new = demonstrations[5]
     updated = update_skill(skill, new)
