@@ -469,10 +469,13 @@ def _add_grains(world: mujoco.MjsBody, container: str, count: int, base: tuple[f
         position = [base[0] + offset * math.cos(ring), base[1] + offset * math.sin(ring), base[2] + 0.012 + 2.1 * GRAIN_RADIUS * i]
         body = world.add_body(name=grain_name(container, i), pos=position)
         body.add_freejoint()
-        # Stiff contacts (time constant 2 physics steps): with the default soft ones a falling
-        # grain sinks through a container's 4 mm floor.
+        # Stiff contacts (time constant 2 physics steps): with soft ones a falling grain sinks
+        # through a container's 4 mm floor. The higher priority makes the grain's own contact
+        # parameters govern its contacts with everything else: at equal priority MuJoCo averages
+        # the two geoms' solref, which softened them to 12 ms and let grains pass the floor.
         body.add_geom(type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[GRAIN_RADIUS, 0, 0], mass=GRAIN_MASS,
-                      rgba=[0.95, 0.75, 0.2, 1.0], friction=[0.3, 0.005, 0.0001], solref=[0.004, 1.0])
+                      rgba=[0.95, 0.75, 0.2, 1.0], friction=[0.3, 0.005, 0.0001], solref=[0.004, 1.0],
+                      priority=1)
 
 
 def grain_name(container: str, index: int) -> str:
