@@ -9,7 +9,9 @@ are held and red is being lowered onto green. Both solvers get the same tasks:
     head camera looking at green                        ours: Gaze        mink: LookAtTask
 
 with joint limits, joint speed limits and collision avoidance on the same pairs (ours a
-null-space cost, mink its CollisionAvoidanceLimit inequality, solved by daqp). mink
+null-space cost, mink its CollisionAvoidanceLimit inequality, solved by daqp). Both
+steps include the forward kinematics at q (ours `Configuration.update`, mink's
+`Configuration.update`) and the solve. mink
 needs the grasped objects as bodies of its MuJoCo model, so its model is the robot file
 with red and green welded into the hands at their grasped poses.
 
@@ -32,6 +34,7 @@ import numpy as np  # noqa: E402
 from tutelage.architecture.session import Session  # noqa: E402
 from tutelage.architecture.stacking_run import prepare_scripted_stacking  # noqa: E402
 from tutelage.kinematics.ik import Goal, NullSpaceIK  # noqa: E402
+from tutelage.kinematics.tasks import PositionKey  # noqa: E402
 from tutelage.kinematics.tree import inverse  # noqa: E402
 from tutelage.sequencing.scripted import MoveFeature  # noqa: E402
 
@@ -88,15 +91,15 @@ def mink_problem(session: Session, goals: list[Goal], with_collisions: bool):
     q = session.controller.q.copy()
     configuration.update(q)
     tree = session.controller.configuration.tree
-    target = {g.task.name: g.target for g in goals}
+    target = {g.task.key: g.target for g in goals}
     relative = mink.RelativeFrameTask("red_bottom", "site", "green_top", "site", position_cost=1.0, orientation_cost=0.0)
-    relative.set_target(mink.SE3.from_translation(target["red.bottom@green.top"]))
+    relative.set_target(mink.SE3.from_translation(target[PositionKey("red.bottom", "green.top", "xyz")]))
     red_up = mink.AxisAlignTask("red", "body", axis=(0, 0, 1))
     red_up.set_target(np.array([0.0, 0.0, 1.0]))
     green_up = mink.AxisAlignTask("green", "body", axis=(0, 0, 1))
     green_up.set_target(np.array([0.0, 0.0, 1.0]))
     green_place = mink.FrameTask("green_bottom", "site", position_cost=0.3, orientation_cost=0.0)
-    green_place.set_target(mink.SE3.from_translation(target["green.bottom@world"]))
+    green_place.set_target(mink.SE3.from_translation(target[PositionKey("green.bottom", "world", "xyz")]))
     look = mink.LookAtTask("head_camera_optical", "site", axis=(0, 0, 1))
     look.set_target(tree.position("green"))
     tasks = [relative, red_up, green_up, green_place, look]

@@ -10,7 +10,7 @@ from tutelage.control.controller import TaskController
 from tutelage.kinematics.configuration import Configuration
 from tutelage.kinematics.ik import Goal, NullSpaceIK
 from tutelage.kinematics.limits import JointLimit, VelocityLimit, standard_limits
-from tutelage.kinematics.tasks import Position, Posture
+from tutelage.kinematics.tasks import Orientation, Position, Posture
 from tutelage.description.robot import builtin_humanoid
 from tutelage.memory.pom import PersistentObjectMemory
 from tutelage.scenarios.scene import stacking_scene
@@ -115,6 +115,19 @@ def test_attractor_converges_smoothly_within_its_speed_bound():
     assert np.all(np.diff(values) >= -1e-12), "monotone: a critically damped attractor does not overshoot"
     assert max(speeds) <= 0.5 + 1e-12
     assert speeds[0] < 0.4 * max(speeds), "starts from rest and speeds up gradually"
+    assert attractor.settled(1e-3)
+
+
+def test_an_orientation_attractor_moves_its_reference_along_the_geodesic():
+    """The reference turns about one fixed axis from start to target (steps taken on the rotation group)."""
+    task = Orientation("l_hand")
+    start, target = np.array([0.0, 1.4, 0.0]), np.array([1.2, 0.0, 0.9])
+    attractor = Attractor(task, start, target, omega=4.0, max_speed=1.0)
+    axis = task.difference(target, start)
+    axis /= np.linalg.norm(axis)
+    for _ in range(800):
+        turned = task.difference(attractor.step(DT), start)
+        np.testing.assert_allclose(turned - (turned @ axis) * axis, 0.0, atol=1e-9)
     assert attractor.settled(1e-3)
 
 

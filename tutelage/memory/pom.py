@@ -1,7 +1,10 @@
 """The Persistent Object Memory (POM): the robot's picture of the world (paper Sect. 3.1).
 
 One kinematic tree holds the robot's links, the predefined static elements (the table),
-every object a sensor has reported and the tutor. Objects enter and move only through
+every object a sensor has reported and the tutor. It shows only what was sensed: the
+robot's joint angles come from its encoders (`set_joint_positions`), never from the
+controller, which commands a configuration of its own that mirrors this tree's nodes
+(`tutelage.kinematics.configuration`). Objects enter and move only through
 `observe`, which sensors call; positions pass a median and a low-pass filter; each
 object carries its description (shape, feature points), the time of its last sensor
 update and the confidence of eq. (1) derived from it. Body-schema operations
@@ -131,7 +134,7 @@ class PersistentObjectMemory:
     # -- sensing -------------------------------------------------------------------------
 
     def set_joint_positions(self, q: np.ndarray, time: float) -> None:
-        """Proprioception: the robot's measured joint angles [rad], shape (nv,)."""
+        """Proprioception: the robot's measured joint angles [rad], shape (nv,); the only writer of the tree's q."""
         self.time = max(self.time, time)
         self.tree.update(q)
 
