@@ -92,8 +92,8 @@ class NullSpaceIK:
             delta = goal.task.difference(goal.target, value)
             errors[goal.task.key] = math.sqrt(float(delta @ delta))
             weight = goal.weight
-            if np.ndim(weight):
-                jacobian, delta = np.asarray(weight)[:, None] * jacobian, weight * delta
+            if isinstance(weight, np.ndarray):
+                jacobian, delta = weight[:, None] * jacobian, weight * delta
             elif weight != 1.0:
                 jacobian, delta = weight * jacobian, weight * delta
             rows.append(jacobian)

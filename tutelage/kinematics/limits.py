@@ -101,10 +101,13 @@ class VelocityLimit:
         self.max_speed = np.asarray(max_speed, dtype=float)
         if np.any(self.max_speed <= 0.0):
             raise ValueError(f"joint speed limits must be positive, got {max_speed}")
+        self._inverse_step: tuple[float, np.ndarray] | None = None
 
     def bound(self, q: np.ndarray, dq: np.ndarray, dt: float) -> np.ndarray:
         """dq, scaled by the largest factor <= 1 that keeps every joint within its speed."""
-        ratio = float(np.max(np.abs(dq) / (self.max_speed * dt)))
+        if self._inverse_step is None or self._inverse_step[0] != dt:
+            self._inverse_step = (dt, 1.0 / (self.max_speed * dt))
+        ratio = float((np.abs(dq) * self._inverse_step[1]).max())
         return dq if ratio <= 1.0 else dq / ratio
 
 
