@@ -2,6 +2,7 @@
 
     tutelage run SCENARIO|FILE.toml ...   headless, judged in the simulator (tutelage.architecture.cli)
     tutelage view ...                     live or replayed in the browser (tutelage.viewer.command)
+    tutelage chart NAME                   the session's state chart for task NAME (tutelage.architecture.cli)
 
 It sits on top so that the loop (`architecture`) never imports the viewer: a run's
 `--record` recorder is made here and handed to the run as an observer. Every bad
@@ -30,6 +31,7 @@ def parser() -> argparse.ArgumentParser:
     commands = top.add_subparsers(dest="command", required=True)
     run_cli.add_run_arguments(commands.add_parser("run", help="run a scenario or play a tutor script, headless"))
     view_command.add_arguments(commands.add_parser("view", help="watch a run live or replayed in the browser"))
+    run_cli.add_chart_arguments(commands.add_parser("chart", help="print the session's state chart (states and transitions)"))
     return top
 
 
@@ -38,6 +40,8 @@ def main(argv: list[str] | None = None) -> int:
     try:
         if args.command == "view":
             return view_command.main(args)
+        if args.command == "chart":
+            return run_cli.chart_command(args)
         return _run(args)
     except run_cli.UsageError as error:
         print(f"tutelage {args.command}: error: {error}", file=sys.stderr)

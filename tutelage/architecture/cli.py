@@ -2,6 +2,7 @@
 
     tutelage run SCENARIO [--seed N] [--result FILE] [--record FILE] [--quiet] [scenario options]
     tutelage run FILE.toml [--sensor tracker|camera] [--seed N] [--result FILE] [--record FILE] [--quiet]
+    tutelage chart NAME   print the session chart of task NAME's shipped sequences
 
 Scenarios and their options come from `tutelage.architecture.scenario_runs`. Every
 value is checked before anything runs (`plan_run`, `check_output`): a bad one raises
@@ -53,6 +54,29 @@ def add_run_arguments(run: argparse.ArgumentParser) -> None:
     run.add_argument("--record", metavar="FILE", help="record the run for `tutelage view --replay FILE` (the folder must exist)")
     run.add_argument("--quiet", action="store_true", help="print only the final summary")
     add_scenario_options(run, live=False)
+
+
+def add_chart_arguments(chart: argparse.ArgumentParser) -> None:
+    """The `chart` subcommand's arguments."""
+    chart.add_argument("task", metavar="NAME", help="a task with shipped sequences (e.g. stacking)")
+
+
+def chart_command(args: argparse.Namespace) -> int:
+    """Print the session chart of task `args.task`'s shipped sequences: states and transitions, indented.
+
+    Raises:
+        UsageError: for a task with no shipped sequences (naming the shipped ones), or
+            a shipped sequence file that cannot be read.
+    """
+    from tutelage.memory.procedural import ProceduralMemory, SequenceFileError
+    from tutelage.sequencing.chart import describe_chart, session_chart_class
+
+    try:
+        memory = ProceduralMemory.shipped(args.task)
+    except SequenceFileError as error:
+        raise UsageError(str(error)) from None
+    print(describe_chart(session_chart_class(memory)))
+    return 0
 
 
 def add_scenario_options(parser: argparse.ArgumentParser, live: bool) -> None:
