@@ -1,0 +1,262 @@
+"""The learned movement primitive without physics: the real controller, IK and kinematic tree, perfect servos.
+
+A skill is learned from synthetic stacking demonstrations in a forced task space: the
+paper's `L1.bottom@L2.top` or its mirror `L2.top@L1.bottom`, the two that selection
+returns. The robot's memory is a Persistent Object Memory of the built-in humanoid
+with two cylinders observed on the table; the left hand reaches, grasps and lifts
+one of them with the scripted primitives (the servos follow the commanded angles
+exactly, the encoders report them back each period), as the one-handed sequence does
+before its skill slot. The roles L1 and L2 are bound on the memory, never named in the
+primitive.
+"""
+
+from __future__ import annotations
+
+import functools
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+import pytest
+
+from tutelage.control.controller import TaskController
+from tutelage.description.objects import cylinder
+from tutelage.description.robot import builtin_humanoid
+from tutelage.kinematics.configuration import Configuration
+from tutelage.kinematics.ik import NullSpaceIK
+from tutelage.kinematics.limits import standard_limits
+from tutelage.kinematics.tasks import Position
+from tutelage.learning.skill import LearnedSkill
+from tutelage.learning.skill_learning import learn_skill
+from tutelage.learning.synthetic import stacking_demonstrations
+from tutelage.memory.pom import PersistentObjectMemory, feature_frame
+from tutelage.scenarios.scene import GREEN, RED, Table
+from tutelage.sequencing.learned import LearnedMovement
+from tutelage.sequencing.primitive import Primitive, RobotContext, Sequence, Status
+from tutelage.sequencing.scripted import Grasp, Lift, ReachPreGrasp
+
+ROBOT = builtin_humanoid()
+DT = 0.01  # the session's control period [s]
+TABLE = Table().height
+GRASP_REACH = 0.01  # [m] a closing hand takes hold of an object whose grasp point is this near its grasp frame
+OBJECTS = {
+    "red": cylinder("red", radius=0.028, height=0.08, rgba=RED),
+    "green": cylinder("green", radius=0.032, height=0.10, rgba=GREEN),
+}
+PLACES = {"red": (0.42, 0.20), "green": (0.44, -0.14)}  # table points each hand reaches (the stacking regions)
+SPACES = ["L1.bottom@L2.top", "L2.top@L1.bottom"]
+
+
+def upright(x: float, y: float) -> np.ndarray:
+    """An upright object's frame (its bottom centre) on the table at (x, y), shape (4, 4)."""
+    pose = np.eye(4)
+    pose[:3, 3] = [x, y, TABLE]
+    return pose
+
+
+class Hands:
+    """Kinematic hands: closing takes hold of the object in memory whose grasp point is within GRASP_REACH."""
+
+    def __init__(self, pom: PersistentObjectMemory) -> None:
+        self.pom = pom
+        self.held: dict[str, str | None] = {"left": None, "right": None}
+
+    def close(self, side: str) -> None:
+        hand = ROBOT.hand(side)
+        grasp = self.pom.pose(hand.grasp_frame)[:3, 3]
+
+        def gap(name: str) -> float:
+            pose, description = self.pom.pose(name), OBJECTS[name]
+            axis_point = pose[:3, :3] @ [0.0, 0.0, description.grasp.height] + pose[:3, 3]
+            return abs(np.linalg.norm(grasp - axis_point) - description.grasp.radius - hand.palm_clearance)
+
+        self.held[side] = next((name for name in self.pom.objects if gap(name) < GRASP_REACH), None)
+
+    def open(self, side: str) -> None:
+        self.held[side] = None
+
+    def holding(self, side: str) -> str | None:
+        return self.held[side]
+
+
+class Rig:
+    """The robot's memory, controller and context, with red and green observed upright at `PLACES`."""
+
+    def __init__(self) -> None:
+        self.pom = PersistentObjectMemory(ROBOT, known_objects=OBJECTS)
+        for name, (x, y) in PLACES.items():
+            self.pom.observe(name, upright(x, y), 0.0)
+        commanded = Configuration.mirroring(self.pom.tree)
+        ik = NullSpaceIK(DT, standard_limits(commanded.tree.robot, ROBOT.max_joint_speed))
+        self.controller = TaskController(ik, commanded, memory=self.pom.tree)
+        self.ctx = RobotContext(self.pom, self.controller, None, Hands(self.pom))
+
+    def run(self, primitive: Primitive, max_time: float, each: Callable[[], None] = lambda: None) -> Status:
+        """Start `primitive` and tick it with the control loop until it ends or `max_time` [s] more have passed.
+
+        `each` is called after every control period. The loop stops at the tick that
+        ends the primitive, so the commanded configuration is the one it ended in.
+        """
+        primitive.start(self.ctx)
+        end = self.ctx.time + max_time
+        while (status := primitive.tick(self.ctx)) is Status.RUNNING and self.ctx.time < end:
+            self.step()
+            each()
+        return status
+
+    def step(self) -> None:
+        """One control period: the IK moves the commanded angles, the servos reach them, the encoders report."""
+        self.controller.step()
+        self.ctx.time += DT
+        self.pom.set_joint_positions(self.controller.q, self.ctx.time)
+
+    def pick_up(self, obj: str) -> None:
+        """Reach, grasp and lift `obj` with the left hand, as the one-handed sequence does before its skill."""
+        pick = Sequence(f"pick up {obj}", [ReachPreGrasp("left", obj), Grasp("left", obj), Lift(obj)])
+        status = self.run(pick, max_time=20.0)
+        assert status is Status.DONE, pick.failure
+        assert self.pom.holder(obj) == "left"
+
+    def relative(self, point: str, frame: str) -> np.ndarray:
+        """Position (3,) of frame `point` in frame `frame`, at the controller's commanded configuration."""
+        return Position(point, relative_to=frame).value(self.controller.configuration.tree)
+
+
+@functools.cache
+def skill_in(space: str) -> LearnedSkill:
+    """A stacking skill learned from five synthetic demonstrations, forced into `space`."""
+    return learn_skill(stacking_demonstrations(5, np.random.default_rng(0)), name="stacking", task_space=space)
+
+
+@pytest.fixture(scope="module", params=SPACES)
+def skill(request) -> LearnedSkill:
+    return skill_in(request.param)
+
+
+@dataclass
+class Stacking:
+    """A learned movement run to its end on `linked` objects, and what was seen on the way."""
+
+    rig: Rig
+    movement: LearnedMovement
+    status: Status
+    linked: dict[str, str]
+    start: np.ndarray  # (3,) the skill space's value when the movement started
+    tracking: np.ndarray  # (N, 2) movement time [s] and |value - target_at(time)| [m], each control period
+
+    def value(self) -> np.ndarray:
+        """(3,) the skill space's value (point feature in the frame feature) at the commanded configuration."""
+        space = self.movement.space
+        point = feature_frame(self.linked[space.point_object], space.point_feature)
+        frame = feature_frame(self.linked[space.frame_object], space.frame_feature)
+        return self.rig.relative(point, frame)
+
+
+def stack(skill: LearnedSkill, held: str, base: str) -> Stacking:
+    """`held` picked up with the left hand and bound as L1, `base` on the table as L2, the skill run to its end."""
+    rig = Rig()
+    rig.pick_up(held)
+    rig.pom.bind({"L1": held, "L2": base})
+    movement = LearnedMovement(skill)
+    run = Stacking(rig, movement, Status.RUNNING, {"L1": held, "L2": base}, np.zeros(3), np.zeros((0, 2)))
+    run.start = run.value()
+    began, tracking = rig.ctx.time, []
+
+    def track() -> None:
+        t = rig.ctx.time - began
+        tracking.append((t, np.linalg.norm(run.value() - movement.target_at(t)[0])))
+
+    run.status = rig.run(movement, max_time=30.0, each=track)
+    run.tracking = np.array(tracking)
+    return run
+
+
+@pytest.fixture(scope="module")
+def red_on_green(skill) -> Stacking:
+    return stack(skill, held="red", base="green")
+
+
+@pytest.fixture(scope="module")
+def green_on_red(skill) -> Stacking:
+    """The same skill with the roles bound the other way round: green in the hand is L1, red on the table L2."""
+    return stack(skill, held="green", base="red")
+
+
+def test_the_learned_movement_reaches_done(red_on_green):
+    assert red_on_green.status is Status.DONE, red_on_green.movement.failure
+
+
+def test_it_ends_within_its_tolerance_of_the_gmr_means_end(red_on_green, skill):
+    """The skill space's value (L1's bottom and L2's top, either way round) at the end is mu(T)."""
+    end = skill.reproduce().means[-1]
+    assert np.linalg.norm(red_on_green.value() - end) < red_on_green.movement.tolerance
+
+
+def test_it_drops_its_tasks_when_done(red_on_green):
+    assert red_on_green.rig.controller.active == {}
+
+
+def test_the_target_starts_where_the_robot_is_and_ends_at_the_gmr_means_end(red_on_green, skill):
+    movement = red_on_green.movement
+    np.testing.assert_allclose(movement.target_at(0.0)[0], red_on_green.start, atol=1e-9)
+    np.testing.assert_allclose(movement.target_at(movement.duration)[0], skill.reproduce().means[-1], atol=1e-12)
+    np.testing.assert_allclose(movement.target_at(movement.duration + 1.0)[0], skill.reproduce().means[-1], atol=1e-12)
+
+
+def test_the_target_moves_with_time_no_faster_than_the_task_speed(red_on_green):
+    """Time-indexed tracking: x*(t) is continuous in t, its speed bounded by `max_speed` (the time base stretched)."""
+    movement = red_on_green.movement
+    times = np.linspace(0.0, movement.duration, 2001)
+    targets = np.array([movement.target_at(t)[0] for t in times])
+    speeds = np.linalg.norm(np.diff(targets, axis=0), axis=1) / np.diff(times)
+    assert speeds.max() <= movement.max_speed * (1 + 1e-9)
+    assert speeds[: len(speeds) // 2].max() > 0.0 and speeds[len(speeds) // 2 :].max() > 0.0, "it moves all along"
+
+
+def test_the_robot_tracks_the_target_over_time(red_on_green):
+    """Each control period the value is near x*(t) of that time (a lag of about 1.5 cm at 0.15 m/s, gain 10/s).
+
+    Stop-and-go towards waypoints or the end would start 30 cm off the target of t = 0.
+    """
+    assert red_on_green.tracking[:, 1].max() < 0.04
+    assert red_on_green.tracking[-1, 0] >= red_on_green.movement.duration - 0.011, "it ran its whole time base"
+
+
+def test_the_weights_lie_in_0_1(red_on_green):
+    weights = red_on_green.movement.weights
+    assert weights.shape == (red_on_green.movement.skill.time_steps, 3)
+    assert np.all(weights > 0.0) and np.all(weights <= 1.0)
+
+
+def test_the_weights_are_smallest_where_the_gmr_spread_is_largest(red_on_green, skill):
+    """W_t ~ Sigma_t^-1 per axis: sorted by the GMR's spread (largest first), the weights never decrease."""
+    movement = red_on_green.movement
+    spread = np.sqrt(np.einsum("tii->ti", skill.reproduce().covariances)).ravel()
+    steps = np.arange(skill.time_steps) * movement.duration / (skill.time_steps - 1)
+    weights = np.array([movement.target_at(t)[1] for t in steps]).ravel()
+    order = np.argsort(-spread)
+    assert np.all(np.diff(weights[order]) >= -1e-12)
+    assert weights[order[0]] < weights[order[-1]]
+
+
+def test_the_roles_come_from_the_linked_objects(green_on_red):
+    """Bound the other way round, the same skill moves green (now L1) onto red (now L2); red stays on the table."""
+    assert green_on_red.status is Status.DONE, green_on_red.movement.failure
+    assert green_on_red.movement.objects == {"L1": "green", "L2": "red"}
+    assert green_on_red.rig.pom.holder("green") == "left"
+    np.testing.assert_allclose(green_on_red.rig.pom.pose("red"), upright(*PLACES["red"]), atol=1e-12)
+
+
+def test_bound_the_other_way_round_it_ends_at_the_gmr_means_end(green_on_red, skill):
+    end = skill.reproduce().means[-1]
+    assert np.linalg.norm(green_on_red.value() - end) < green_on_red.movement.tolerance
+
+
+@pytest.mark.parametrize("linked, missing", [({"L1": "red"}, "L2"), ({"L2": "green"}, "L1"), ({}, "L1, L2")])
+def test_a_missing_linked_object_fails_with_a_reason(linked, missing):
+    rig = Rig()
+    rig.pom.bind(linked)
+    movement = LearnedMovement(skill_in(SPACES[0]))
+    assert rig.run(movement, max_time=1.0) is Status.FAILED
+    assert movement.failure == f"{movement.name}: no object is linked as {missing}"
+    assert rig.controller.active == {}
