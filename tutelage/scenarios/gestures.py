@@ -68,7 +68,8 @@ class Hold:
 
 @dataclass(frozen=True)
 class Tilted:
-    """The held orientation turned by `angle` [rad] about the world `axis` (3,) (e.g. to pour)."""
+    """The held object's axis (its z) turned from upright by `angle` [rad] about the world `axis` (3,)
+    (to pour); its spin about its own axis is left to the arm."""
 
     axis: tuple[float, float, float]
     angle: float
@@ -86,6 +87,21 @@ class Above:
     by: float = 0.0
 
 
+@dataclass(frozen=True)
+class Through:
+    """A hand target that moves through `points` (N, 3) (world), evenly spaced in the keyframe's
+    progress, from wherever it starts to the last point."""
+
+    points: tuple[tuple[float, float, float], ...]
+
+    def at(self, start: np.ndarray, s: float) -> np.ndarray:
+        """The target (3,) a fraction `s` in [0, 1] of the way along, starting at `start` (3,)."""
+        path = np.vstack([start, np.asarray(self.points, dtype=float)])
+        u = min(max(s, 0.0), 1.0) * (len(path) - 1)
+        i = min(int(u), len(path) - 2)
+        return path[i] + (u - i) * (path[i + 1] - path[i])
+
+
 @dataclass
 class Keyframe:
     """One stretch of a gesture.
@@ -97,13 +113,17 @@ class Keyframe:
             or the held object's frame while the hand holds one; others keep theirs.
         orientations: by side, how the hand is oriented from this keyframe on; sides
             not given keep their mode.
+        points: by side, the point of the held object (its frame, (3,)) that `hands`
+            places from this keyframe on (e.g. a bottle's mouth); after a grasp it is
+            the object frame's origin.
         events: what happens when the keyframe is reached.
     """
 
     duration: float
     head: np.ndarray | None = None
-    hands: dict[str, np.ndarray | Above] = field(default_factory=dict)
+    hands: dict[str, np.ndarray | Above | Through] = field(default_factory=dict)
     orientations: dict[str, HandOrientation] = field(default_factory=dict)
+    points: dict[str, np.ndarray] = field(default_factory=dict)
     events: tuple[Grasp | Release, ...] = ()
 
 
@@ -328,6 +348,12 @@ def _outward(view: TutorView, side: str) -> np.ndarray:
     return out / np.linalg.norm(out)
 
 
+def _horizontal(v: np.ndarray) -> np.ndarray:
+    """The horizontal unit vector (3,) along `v` (3,)."""
+    v = np.array([v[0], v[1], 0.0])
+    return v / np.linalg.norm(v)
+
+
 def _table_point(view: TutorView, xy: tuple[float, float]) -> np.ndarray:
     return np.array([xy[0], xy[1], view.table_height])
 
@@ -482,46 +508,77 @@ class Move(PickAndPlace):
 
 @dataclass
 class Pour(Gesture):
-    """Pour from container `object` into `into`: hold its top over the other's top, tilt, tilt back, put it back.
+    """Pour from container `object` into `into`: hold its mouth over the other's rim, tilt, tilt back, put it back.
 
-    The container's mouth stays a little above the other's rim and before its centre;
-    while it is still nearly upright it is lifted so that its body clears the rim.
+    From the grasp on, the hand's target is the container's mouth, so the mouth stays
+    where it is put however the arm turns the container. The mouth is held
+    `POUR_HEIGHT` above the other's rim and `POUR_BACK` before its centre, on the side
+    of the pouring hand's shoulder; while the container is still nearly upright it is
+    held higher, so that its bottom edge stays `CLEARANCE` above that height and clear of
+    the rim. It tips the way from its place to the other container, about the axis the
+    forearm turns (pronation), not about the palm's normal, whose wrist range is small;
+    its spin about its own axis is left to the arm. Tipping it is quick up to
+    `TRICKLE_FROM_DEG`, where nothing flows yet, then slow, at about `TRICKLE_DEG_S`: the
+    grains trickle out one after another instead of gushing out at once past the rim.
+    Meanwhile the tutor leans in (`LEAN`), so that its arm is not stretched when it
+    turns the container over.
     """
 
     object: str
     into: str
     hand: str | None = None
     seconds: float = 2.0
-    tilt_deg: float = 135.0
+    tilt_deg: float = 140.0
     kind = "pour"
+
+    POUR_HEIGHT = 0.02
+    """How high [m] above the rim the mouth is held once the container is tipped past horizontal."""
+    POUR_BACK = 0.01
+    """How far [m] the mouth is held from the rim's centre towards the pouring hand's shoulder."""
+    LEAN = 0.15
+    """How much further [m] than the mouth the tutor leans in while it tips the container (its arm then has
+    room to turn the container over the rim, not stretched)."""
+    TRICKLE_FROM_DEG = 100.0
+    """The tilt [deg] up to which the container is tipped quickly (the contents stay inside)."""
+    TRICKLE_DEG_S = 15.0
+    """Mean tilting speed [deg/s] beyond `TRICKLE_FROM_DEG`."""
+    CLEARANCE = 0.01
+    """How far [m] the container's lowest edge stays above the mouth's pouring height while it tilts."""
 
     def plan(self, view: TutorView, style: Style) -> list[Keyframe]:
         side = self.hand_for(view, self.object)
         home = view.object_position(self.object)
         mouth = view.object_description(self.object).feature_point("top")
-        glass_top = _top_of(view, self.into)
-        toward = glass_top - home
-        toward[2] = 0.0
-        toward /= np.linalg.norm(toward)
-        mouth_goal = glass_top + [style.offset[0], style.offset[1], 0.035] - 0.025 * toward
-        axis = np.cross([0.0, 0.0, 1.0], toward)
+        rim = _top_of(view, self.into)
+        toward, reach = _horizontal(rim - home), _horizontal(rim - view.shoulder(side))
+        over = rim + [style.offset[0], style.offset[1], self.POUR_HEIGHT] - self.POUR_BACK * reach
+        axis = tuple(np.cross([0.0, 0.0, 1.0], toward))
+        radius = view.object_description(self.object).proxy.shape.size[0]
 
-        def held_at(angle: float) -> np.ndarray:
-            """The container's frame with its mouth over the rim, tilted by `angle`, its body clear of the rim."""
-            lift = max(0.0, float(mouth[2]) * math.cos(angle))
-            return mouth_goal + [0.0, 0.0, lift] - rotation(axis, angle) @ mouth
+        def mouth_at(angle: float) -> np.ndarray:
+            """The mouth over the rim at tilt `angle` [rad], high enough that the container's bottom clears the rim."""
+            bottom = float(mouth[2]) * math.cos(angle) + radius * math.sin(angle) + self.CLEARANCE
+            return over + [0.0, 0.0, max(0.0, bottom)]
+
+        def tilt(start_deg: float, end_deg: float, seconds: float) -> Keyframe:
+            """Tilt from `start_deg` on to `end_deg`, the mouth following `mouth_at` in 5 degree steps."""
+            start, end = math.radians(start_deg), math.radians(end_deg)
+            steps = max(1, math.ceil(abs(end - start) / math.radians(5.0)))
+            path = Through(tuple(tuple(mouth_at(start + (end - start) * k / steps)) for k in range(1, steps + 1)))
+            return Keyframe(seconds, hands={side: path}, orientations={side: Tilted(axis, end)})
 
         frames = _reach_and_grasp(view, self.object, side, style)
-        frames += _carry(view, side, home, held_at(0.0), style)
-        steps = 6
-        tilt = math.radians(self.tilt_deg)
-        for k in range(1, steps + 1):
-            angle = tilt * k / steps
-            frames.append(Keyframe(style.time(0.25), hands={side: held_at(angle)}, orientations={side: Tilted(tuple(axis), angle)}))
-        frames.append(Keyframe(self.seconds, hands={side: held_at(tilt)}))
-        upright = Tilted(tuple(axis), 0.0)
-        frames.append(Keyframe(style.time(1.0), hands={side: held_at(0.0)}, orientations={side: upright}))
-        frames += _carry(view, side, held_at(0.0), home + [0.0, 0.0, 0.003], style)
+        carry = _carry(view, side, home + mouth, mouth_at(0.0), style)
+        carry[0].points[side] = mouth
+        frames += carry
+        quick = min(self.tilt_deg, self.TRICKLE_FROM_DEG)
+        frames.append(tilt(0.0, quick, style.time(2.0 * quick / self.TRICKLE_FROM_DEG)))
+        frames[-1].head = _head_for(view, over + self.LEAN * reach)
+        if self.tilt_deg > quick:
+            frames.append(tilt(quick, self.tilt_deg, style.time((self.tilt_deg - quick) / self.TRICKLE_DEG_S)))
+        frames.append(Keyframe(self.seconds, hands={side: mouth_at(math.radians(self.tilt_deg))}))
+        frames.append(tilt(self.tilt_deg, 0.0, style.time(1.0)))
+        frames += _carry(view, side, mouth_at(0.0), home + mouth + [0.0, 0.0, 0.003], style)
         return frames + _let_go_and_rest(view, side, style)
 
 

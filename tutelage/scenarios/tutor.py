@@ -30,6 +30,7 @@ from tutelage.scenarios.gestures import (
     Level,
     Release,
     Style,
+    Through,
     Tilted,
 )
 from tutelage.scenarios.gestures import rotation as _rotation
@@ -127,7 +128,6 @@ class ScriptedTutor:
         self._frames: list[Keyframe] = []
         self._frame_start = 0.0
         self._from = self.targets.copy()
-        self._held_rotation: dict[str, np.ndarray] = {}
 
     @property
     def done(self) -> bool:
@@ -188,6 +188,8 @@ class ScriptedTutor:
             frame = self._frames[0]
             for side, mode in frame.orientations.items():
                 self._orient(side, mode)
+            for side, point in frame.points.items():
+                self.targets.hands[side] = self.targets.hands[side] + self.body.grip(side, point)
             for side, goal in frame.hands.items():
                 if isinstance(goal, Above):
                     here = self.targets.hands[side]
@@ -197,6 +199,12 @@ class ScriptedTutor:
     def _orient(self, side: str, mode: HandOrientation) -> None:
         targets = self.targets
         targets.level_hands.pop(side, None)
+        if isinstance(mode, Tilted):
+            targets.hand_rotations.pop(side, None)
+            if side not in targets.held_axes:
+                targets.held_axes[side] = self.body.held_axis(side)
+            return
+        targets.held_axes.pop(side, None)
         if isinstance(mode, Level):
             targets.level_hands[side] = None if mode.fingers is None else np.asarray(mode.fingers)
         if isinstance(mode, (Free, Level)):
@@ -204,23 +212,31 @@ class ScriptedTutor:
         elif isinstance(mode, Aligned):
             targets.hand_rotations[side] = self.body.palm_rotation(side)
         elif isinstance(mode, Hold):
-            self._held_rotation[side] = self.body.palm_rotation(side)
-            targets.hand_rotations[side] = self._held_rotation[side].copy()
+            targets.hand_rotations[side] = self.body.palm_rotation(side)
 
     def _move(self, frame: Keyframe, s: float) -> None:
         """Set the targets a fraction `s` (after the minimum-jerk profile) of the way through `frame`."""
         if frame.head is not None:
             self.targets.head = self._from.head + s * (frame.head - self._from.head)
         for side, goal in frame.hands.items():
-            self.targets.hands[side] = self._from.hands[side] + s * (goal - self._from.hands[side])
+            if isinstance(goal, Through):
+                self.targets.hands[side] = goal.at(self._from.hands[side], s)
+            else:
+                self.targets.hands[side] = self._from.hands[side] + s * (goal - self._from.hands[side])
         for side, mode in frame.orientations.items():
-            if isinstance(mode, (Aligned, Tilted)):
-                if isinstance(mode, Aligned):
-                    goal = np.array(mode.rotation)
-                else:
-                    goal = _rotation(np.asarray(mode.axis), mode.angle) @ self._held_rotation[side]
-                ends = Rotation.from_matrix(np.stack([self._from.hand_rotations[side], goal]))
+            if isinstance(mode, Aligned):
+                ends = Rotation.from_matrix(np.stack([self._from.hand_rotations[side], np.array(mode.rotation)]))
                 self.targets.hand_rotations[side] = Slerp([0.0, 1.0], ends)(s).as_matrix()
+            elif isinstance(mode, Tilted):
+                start = self._from.held_axes[side]
+                goal = _rotation(np.asarray(mode.axis), mode.angle) @ np.array([0.0, 0.0, 1.0])
+                turn = np.cross(start, goal)
+                sin = float(np.linalg.norm(turn))
+                if sin > 1e-9:
+                    angle = np.arctan2(sin, float(start @ goal))
+                    self.targets.held_axes[side] = _rotation(turn / sin, s * angle) @ start
+                else:
+                    self.targets.held_axes[side] = goal if s >= 1.0 else start
 
     def _arrive(self, frame: Keyframe) -> None:
         """Carry out the keyframe's events; a hand's target then switches between palm and held object."""
