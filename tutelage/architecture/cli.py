@@ -48,7 +48,7 @@ def add_run_arguments(run: argparse.ArgumentParser) -> None:
     """The `run` subcommand's arguments."""
     run.add_argument("scenario", metavar="SCENARIO", help=f"{' | '.join(sorted(SCENARIOS))} | FILE.toml. {scenario_help()}")
     run.add_argument("--scripted", action="store_true",
-                     help="run the scripted (not learned) sequence; the only kind so far, so also the default")
+                     help="stacking: run the pre-programmed sequence on red and green instead of the interactive session")
     run.add_argument("--seed", type=seed_value, default=0, help="seed (>= 0) of the scene's random placements and of the tutor")
     run.add_argument("--result", metavar="FILE", help="write the JSON result here (the folder must exist)")
     run.add_argument("--record", metavar="FILE", help="record the run for `tutelage view --replay FILE` (the folder must exist)")
@@ -96,7 +96,7 @@ def add_scenario_options(parser: argparse.ArgumentParser, live: bool) -> None:
             f"{title(s)}: {'|'.join(option.accepted(live))}, default {option.default_for(live)}" for s, option in takers
         )
         described = ", ".join(f"{v} = {meaning[v]}" for v in values)
-        parser.add_argument(f"--{name}", choices=values, default=None, help=f"{takers[0][1].help}: {described} ({where})")
+        parser.add_argument(f"--{name}", dest=name, choices=values, default=None, help=f"{takers[0][1].help}: {described} ({where})")
 
 
 def scenario_options(args: argparse.Namespace, scenario: Scenario, live: bool) -> dict[str, Any]:
@@ -139,6 +139,10 @@ def plan_run(args: argparse.Namespace, live: bool = False) -> Plan:
     except ValueError as error:
         raise UsageError(str(error)) from None
     options = {"seed": args.seed, **fixed, **scenario_options(args, scenario, live)}
+    if getattr(args, "scripted", False):
+        if scenario.name != "stacking":
+            raise UsageError(f"--scripted applies to stacking only, not to {title(scenario)}")
+        options["scripted"] = True
     if scenario.check is not None:
         try:
             scenario.check(options)

@@ -13,6 +13,8 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
+from tutelage.learning.task_space_pool import task_space_pool
+
 Observer = Callable[[Any], None]
 Echo = Callable[[str], None] | None
 
@@ -68,9 +70,27 @@ SENSORS = {"tracker": "the motion tracker", "camera": "the head camera"}
 
 
 def _run_stacking(options: dict[str, Any], observers: Sequence[Observer], echo: Echo) -> dict[str, Any]:
-    from tutelage.architecture.stacking_run import run_scripted_stacking
+    if options.get("scripted"):
+        from tutelage.architecture.stacking_run import run_scripted_stacking
 
-    return run_scripted_stacking(options["hands"], options["seed"], echo=echo, observers=observers, tutor=options["tutor"])
+        return run_scripted_stacking(options["hands"], options["seed"], echo=echo, observers=observers,
+                                     tutor=options["tutor"])
+    from tutelage.architecture.learned_stacking import run_learned_stacking
+
+    space = None if options["task-space"] == "select" else options["task-space"]
+    return run_learned_stacking(options["hands"], options["seed"], objects=options["objects"], task_space=space,
+                                sensor=options["sensor"], echo=echo, observers=observers)
+
+
+def _check_stacking(options: dict[str, Any]) -> None:
+    scripted = options.get("scripted", False)
+    learned_only = {"objects": "blocks", "task-space": "select", "sensor": "tracker"}
+    if scripted:
+        given = [f"--{name} {options[name]}" for name, default in learned_only.items() if options[name] != default]
+        if given:
+            raise ValueError(f"{', '.join(given)} applies to the learned stacking only, not with --scripted")
+    elif options["tutor"] != "none":
+        raise ValueError("--tutor applies to the scripted stacking (--scripted) only: the learned one always has its tutor")
 
 
 def _stacking_summary(result: dict[str, Any]) -> str:
@@ -78,9 +98,12 @@ def _stacking_summary(result: dict[str, Any]) -> str:
     hands = "both hands" if result["hands"] == "both" else "one hand"
     verdict = "SUCCESS" if result["success"] else "FAILURE"
     failure = f" ({result['failure']})" if result["failure"] else ""
-    asked = f", asked by {result['instruction']['posture'].replace('_', ' ')}" if result["instruction"] else ""
+    if result["mode"] == "learned":
+        how = f"learned in {result['selected_space']}, {result['objects']}"
+    else:
+        how = "scripted" + (f", asked by {result['instruction']['posture'].replace('_', ' ')}" if result["instruction"] else "")
     return (
-        f"{verdict}: stacking ({result['mode']}, {hands}{asked}, seed {result['seed']}): "
+        f"{verdict}: stacking ({how}, {hands}, seed {result['seed']}): "
         f"horizontal error {measured['horizontal_error'] * 100:.2f} cm, tilt {measured['tilt_deg']:.1f} deg, "
         f"gap {measured['vertical_gap'] * 1000:.1f} mm, sim {result['sim_time_s']:.1f} s in {result['wall_time_s']:.1f} s wall"
         + failure
@@ -126,21 +149,33 @@ def _script_summary(result: dict[str, Any]) -> str:
 SCENARIOS: dict[str, Scenario] = {
     "stacking": Scenario(
         "stacking",
-        "the scripted stacking: red onto green (paper Fig. 8)",
+        "the tutor teaches the stacking, the robot learns it and stacks new objects (--scripted: the "
+        "pre-programmed red onto green; paper Fig. 8)",
         _run_stacking,
         _stacking_summary,
         {
             "hands": Option({"one": "one-handed", "both": "bimanual"}, "one", "how the robot stacks"),
+            "objects": Option(
+                {"blocks": "cyan onto white", "candle": "a candle into a holder whose top is not above its centre"},
+                "blocks",
+                "what the robot stacks after learning",
+            ),
+            "task-space": Option(
+                {"select": "the most consistent space", **{s.name: "forced" for s in task_space_pool()}},
+                "select",
+                "the task space of the learned skill",
+            ),
+            "sensor": Option(dict(SENSORS), "tracker", "how the robot sees"),
             "tutor": Option(
                 {
                     "none": "no tutor",
                     "posture": "a tutor asks for the stacking by raising the left (one) or both hands",
                 },
                 "none",
-                "who asks for the stacking",
-                live_choices=("posture", "none"),
+                "who asks for the scripted stacking",
             ),
         },
+        check=_check_stacking,
     ),
     "attention": Scenario(
         "attention",

@@ -12,8 +12,9 @@ half a velocity window of later samples has arrived: events come that much late
 (0.1 s by default), stamped with the time of the sample that crossed the threshold.
 Every `evaluate_every` samples, f is computed over a trailing buffer for the samples
 that have become final, for each hand-object pair whose centres are within
-`gate_distance` (farther pairs have f = 0 by eq. (4) and are skipped, which keeps the
-cost at a few coal distance queries per sample).
+`gate_distance` at the latest sample, or already in a segment (farther pairs have f = 0
+by eq. (4) and are skipped), over only the samples those need: a few coal distance
+queries per sample.
 """
 
 from __future__ import annotations
@@ -125,28 +126,40 @@ class OnlineSegmenter:
         judged = (times > self._final_until) & (times <= final_until)
         if not judged.any():
             return []
+        # f at the judged samples needs the samples half a velocity window around them, no more
+        first = times[judged][0] - self.params.velocity_window
+        context = times >= first - 1e-9
         events: list[SegmentEvent] = []
         for hand, hand_shape in self.hands.items():
             for obj, (shape, offset) in self.objects.items():
-                f = self._correlation(times, hand, hand_shape, obj, shape, offset)
+                f = np.zeros(times.size)
+                if self._near(hand, obj, offset) or (hand, obj) in self._open:
+                    f[context] = self._correlation(times[context], context, hand, hand_shape, obj, shape, offset)
                 events += self._threshold(hand, obj, times, f, judged)
         self._final_until = float(times[judged][-1])
         return sorted(events, key=lambda e: (e.time, e.hand, e.object))
 
+    def _near(self, hand: str, obj: str, offset: np.ndarray) -> bool:
+        """Whether the hand is within the gate distance of the object at the latest sample."""
+        hand_position, pose = self._hands[-1].get(hand), self._objects[-1].get(obj)
+        if hand_position is None or pose is None:
+            return False
+        return float(np.linalg.norm(hand_position - pose[:3, 3] - pose[:3, :3] @ offset)) <= self.gate_distance
+
     def _correlation(
-        self, times: np.ndarray, hand: str, hand_shape: Shape, obj: str, shape: Shape, offset: np.ndarray
+        self, times: np.ndarray, rows_in_buffer: np.ndarray, hand: str, hand_shape: Shape, obj: str, shape: Shape,
+        offset: np.ndarray,
     ) -> np.ndarray:
-        """f (N,) over the buffer for one pair; 0 where the pair is not known or far apart."""
+        """f at `times` (N,), the buffer's samples where `rows_in_buffer`, for one pair; 0 where not known."""
         f = np.zeros(times.size)
-        known = np.array([hand in h and obj in o for h, o in zip(self._hands, self._objects)])
+        indices = np.flatnonzero(rows_in_buffer)
+        known = np.array([hand in self._hands[i] and obj in self._objects[i] for i in indices])
         if known.sum() < 5:
             return f
         rows = np.flatnonzero(known)
-        hand_positions = np.stack([self._hands[i][hand] for i in rows])
-        poses = np.stack([self._objects[i][obj] for i in rows])
+        hand_positions = np.stack([self._hands[indices[i]][hand] for i in rows])
+        poses = np.stack([self._objects[indices[i]][obj] for i in rows])
         centres = poses[:, :3, 3] + poses[:, :3, :3] @ offset
-        if np.min(np.linalg.norm(hand_positions - centres, axis=1)) > self.gate_distance:
-            return f
         hand_track = BodyTrack(hand, hand_shape, hand_positions, np.broadcast_to(np.eye(3), (rows.size, 3, 3)))
         object_track = BodyTrack(obj, shape, centres, poses[:, :3, :3])
         f[rows] = hand_object_correlation(times[rows], hand_track, object_track, self.params).f

@@ -16,7 +16,6 @@ biases the estimate there towards zero.
 from __future__ import annotations
 
 import numpy as np
-from scipy.spatial.transform import Rotation
 
 from tutelage.learning.validation import finite_array, increasing_times, positive, rotation_array
 
@@ -32,6 +31,20 @@ def _slopes(window_times: np.ndarray, window_values: np.ndarray) -> np.ndarray:
     """Least-squares slopes of (N, W, D) values against (N, W) times -> (N, D)."""
     centred = window_times - window_times.mean(axis=1, keepdims=True)
     return np.einsum("nw,nwd->nd", centred, window_values) / np.sum(centred**2, axis=1)[:, None]
+
+
+def log_rotations(rotations: np.ndarray) -> np.ndarray:
+    """The rotation vectors (..., 3) of rotation matrices (..., 3, 3): the log map of SO(3).
+
+    Exact up to angles near pi, which a window of a few tenths of a second never sees.
+    """
+    cos = np.clip((np.einsum("...ii->...", rotations) - 1.0) / 2.0, -1.0, 1.0)
+    angle = np.arccos(cos)
+    vee = 0.5 * np.stack([rotations[..., 2, 1] - rotations[..., 1, 2], rotations[..., 0, 2] - rotations[..., 2, 0],
+                          rotations[..., 1, 0] - rotations[..., 0, 1]], axis=-1)
+    sin = np.sin(angle)
+    scale = np.where(sin > 1e-9, angle / np.where(sin > 1e-9, sin, 1.0), 1.0)
+    return scale[..., None] * vee
 
 
 def body_velocities(
@@ -57,8 +70,6 @@ def body_velocities(
     window_times = times[indices]
     linear = _slopes(window_times, positions[indices])
     width = indices.shape[1]
-    centre = Rotation.from_matrix(np.repeat(rotations, width, axis=0))
-    around = Rotation.from_matrix(rotations[indices.reshape(-1)])
-    tangent = (around * centre.inv()).as_rotvec().reshape(count, width, 3)
-    angular = _slopes(window_times, tangent)
+    relative = np.einsum("nwij,nkj->nwik", rotations[indices], rotations)  # R_j R_t^T, (N, W, 3, 3)
+    angular = _slopes(window_times, log_rotations(relative))
     return linear, angular

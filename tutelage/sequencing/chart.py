@@ -103,7 +103,7 @@ class SessionChart(StateChart):
     Build one with `session_chart(memory, host)`. Feed it with `dispatch(event)`.
     """
 
-    error_on_execution = False  # a host that raises is a bug: let it propagate
+    catch_errors_as_events = False  # a host that raises is a bug: let it propagate
     tasks: Mapping[str, tuple[Task, ...]] = types.MappingProxyType({})
     gaze_of: Mapping[str, str] = types.MappingProxyType({})
 

@@ -136,6 +136,5 @@ class LearnedMovement(Primitive):
     def stop(self, ctx: RobotContext) -> None:
         """Drop the primitive's tasks (leaving its state, or done); the objects stay held."""
         if self.task is not None:
+            # The two objects stay exempt from collision avoidance: they now touch, as they should.
             ctx.controller.drop(self.task.key, *(task.key for task, _, _ in self._keep))
-            if ctx.collision is not None:
-                ctx.collision.unignore(*self.objects.values())

@@ -1,0 +1,392 @@
+"""The interactive session: the robot watches its tutor, learns, and reproduces (Sect. 5.1, 6.1).
+
+One loop, once per control period:
+
+    sense -> turn what was perceived into events -> the chart -> tick the active primitives -> controller
+
+The session (`Session`) senses and moves. The events come from perception (a posture
+recognised, a demonstration segment started or ended by the online segmentation of
+the tutor's hands against the objects, the linked objects changed, a linked object
+lost) and from the primitives the chart's active states run (converged, failed with a
+reason). The state chart (`tutelage.sequencing.chart`) decides what they mean where;
+this host starts and stops what its states ask for, and keeps the learning: a
+confirmed demonstration goes to the `SkillLearner`, the learned skill to skill memory
+(on disk, atomically), and into the sequence of procedural memory the tutor asks for.
+"""
+
+from __future__ import annotations
+
+import tempfile
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from tutelage.architecture.session import GAZE_NODE, Session
+from tutelage.description.robot import RobotDescription
+from tutelage.description.shapes import Sphere
+from tutelage.description.tutor import TutorDescription
+from tutelage.kinematics.tree import WORLD
+from tutelage.learning.demonstration import Demonstration
+from tutelage.learning.online_segmentation import OnlineSegmenter, SegmentEvent
+from tutelage.memory.procedural import FilledSequence, ProceduralMemory, SkillDoesNotFit, Step
+from tutelage.memory.skill_memory import SkillMemory
+from tutelage.perception.motion_tracker import TrackerSettings
+from tutelage.scenarios.gestures import Gesture
+from tutelage.scenarios.scene import SceneDescription
+from tutelage.sequencing.chart import ConfigurationRecorder, SessionChart, Task, active_configuration, session_chart
+from tutelage.sequencing.events import (
+    ChartEvent,
+    LinkedObjectsChanged,
+    ObjectLost,
+    Posture,
+    PostureRecognised,
+    PrimitiveConverged,
+    PrimitiveFailed,
+    SegmentEnded,
+    SegmentStarted,
+)
+from tutelage.sequencing.learned import LearnedMovement
+from tutelage.sequencing.learner import LearningReport, NotADemonstration, SkillLearner, demonstration_from_memory
+from tutelage.sequencing.primitive import Parallel, Primitive, Status
+from tutelage.sequencing.scripted import Grasp, Lift, LookAt, ReachPreGrasp, Release, ReturnToRest, place_on_table
+
+TUTOR_HAND = Sphere(0.045)
+"""The tutor's hand as segmentation sees it [m]: a sphere about the tracked hand centre."""
+LOST_CONFIDENCE = 0.2
+"""A linked object whose confidence (eq. 1) falls below this is lost."""
+
+
+@dataclass
+class DemonstrationRecord:
+    """A segment the robot saw, and what became of it."""
+
+    start: float
+    end: float
+    hand: str
+    moved: str
+    linked: dict[str, str]
+    verdict: str = "pending"  # "remembered", "ignored", or why it is not a demonstration
+    metric: float | None = None
+    ranking: dict[str, float] = field(default_factory=dict)
+    request: str | None = None
+
+    def as_dict(self) -> dict[str, Any]:
+        return {
+            "start": round(self.start, 3),
+            "end": round(self.end, 3),
+            "hand": self.hand,
+            "moved": self.moved,
+            "linked": self.linked,
+            "verdict": self.verdict,
+            "metric": None if self.metric is None else round(self.metric, 4),
+            "best_space": next(iter(self.ranking), None),
+            "request": self.request,
+        }
+
+
+class InteractiveSession:
+    """The robot's mind in a session with its tutor: it watches, learns and reproduces.
+
+    Args:
+        robot, scene, tutor: the robot, the scene and the tutor's body.
+        gestures: the tutor's script (demonstrations, confirmations, instructions).
+        procedural: the named sequences, each with a slot for the learned skill.
+        skill_name: the name under which the skill is learned and stored.
+        skills: the skill memory's directory (a temporary one if None).
+        task_space: force this space instead of selecting one (the ablation).
+        sensor, tracker, seed: how the robot sees, and the seed of noise and tutor.
+        echo: called with every progress line.
+    """
+
+    def __init__(
+        self,
+        robot: RobotDescription,
+        scene: SceneDescription,
+        tutor: TutorDescription,
+        gestures: list[Gesture],
+        procedural: ProceduralMemory,
+        skill_name: str,
+        skills: str | Path | None = None,
+        task_space: str | None = None,
+        sensor: str = "tracker",
+        tracker: TrackerSettings = TrackerSettings(),
+        seed: int = 0,
+        echo: Callable[[str], None] | None = print,
+    ) -> None:
+        self.session = Session(robot, scene, echo=echo, tutor=tutor, gestures=gestures, sensor=sensor,
+                               tracker=tracker, seed=seed)
+        self.procedural = procedural
+        self.learner = SkillLearner(skill_name, task_space=task_space, seed=seed)
+        self._temporary = tempfile.TemporaryDirectory(prefix="tutelage-skills-") if skills is None else None
+        self.skill_memory = SkillMemory(skills if skills is not None else self._temporary.name)
+        self.segmenter = OnlineSegmenter(
+            {"left_hand": TUTOR_HAND, "right_hand": TUTOR_HAND},
+            {name: (obj.proxy.shape, np.asarray(obj.proxy.pos)) for name, obj in scene.objects.items()},
+        )
+        self.demonstrations: list[DemonstrationRecord] = []
+        self.reports: list[LearningReport] = []
+        self.requests: list[dict[str, Any]] = []
+        self.roles: dict[str, str] = {}
+        self.filled: FilledSequence | None = None
+        self.homes: dict[str, np.ndarray] = {}
+        self._pending: tuple[DemonstrationRecord, Demonstration] | None = None
+        self._running: dict[tuple[str, str], tuple[Task, Primitive]] = {}
+        self._postures_seen = 0
+        self._segmented_until = -np.inf
+        self._linked: dict[str, str | None] = {}
+        self._lost: set[str] = set()
+        self.chart: SessionChart = session_chart(procedural, self)
+        self.recorder = ConfigurationRecorder(self.chart, lambda: self.session.world.time)
+
+    # -- the loop ------------------------------------------------------------------------
+
+    @property
+    def ctx(self):
+        return self.session.ctx
+
+    def run(self, max_time: float) -> str | None:
+        """Run until the chart reaches an outcome (a sequence done, or failed) or `max_time` [s].
+
+        Returns the chart's outcome (e.g. "one_handed_done", "grasp_failed") or None.
+        """
+        session = self.session
+        end = session.world.time + max_time
+        while session.world.time < end and self.chart.outcome is None:
+            self.step()
+        return self.chart.outcome
+
+    def step(self) -> None:
+        """One control period: the primitives act, the world moves and is sensed, events go to the chart."""
+        self._tick_primitives()
+        self.session.tick()
+        for event in self._perceived():
+            self.chart.dispatch(event)
+
+    def _tick_primitives(self) -> None:
+        self.ctx.time = self.session.world.time
+        for key, (task, primitive) in list(self._running.items()):
+            if self._running.get(key, (None, None))[1] is not primitive:
+                continue  # stopped by an event of a primitive ticked before it
+            status = primitive.tick(self.ctx)
+            if status is Status.RUNNING:
+                continue
+            del self._running[key]
+            if status is Status.DONE:
+                self.chart.dispatch(PrimitiveConverged(self.ctx.time, task.state, task.primitive))
+            else:
+                self.chart.dispatch(PrimitiveFailed(self.ctx.time, task.state, task.primitive,
+                                                    reason=primitive.failure or "failed"))
+
+    def _perceived(self) -> list[ChartEvent]:
+        """What perception reported since the last control period, as chart events."""
+        session, now = self.session, self.session.world.time
+        events: list[ChartEvent] = []
+        postures = session.postures
+        for time, posture in postures[self._postures_seen:]:
+            events.append(PostureRecognised(time, Posture(posture)))
+        self._postures_seen = len(postures)
+        linked = {role: obj for role, obj in session.pom.linked.items()}
+        if linked != self._linked:
+            self._linked = linked
+            events.append(LinkedObjectsChanged(now, {r: o for r, o in linked.items() if o is not None}))
+        for role, obj in linked.items():
+            if obj is None or obj not in session.pom.objects:
+                continue
+            lost = session.pom.confidence(obj) < LOST_CONFIDENCE
+            if lost and obj not in self._lost:
+                events.append(ObjectLost(now, obj, role))
+            self._lost = (self._lost | {obj}) if lost else (self._lost - {obj})
+        events += self._segment_events()
+        return events
+
+    def _segment_events(self) -> list[ChartEvent]:
+        """Push the short-term memory's new snapshots through the online segmentation."""
+        new = []
+        for snapshot in reversed(self.session.perception.short_term.snapshots):
+            if snapshot.time <= self._segmented_until:
+                break
+            new.append(snapshot)
+        events: list[ChartEvent] = []
+        for snapshot in reversed(new):
+            hands = {part: x for part, x in snapshot.tutor.items() if part.endswith("_hand")}
+            events += [self._segment_event(found) for found in self.segmenter.push(snapshot.time, hands, snapshot.objects)]
+            self._segmented_until = snapshot.time
+        return events
+
+    def _segment_event(self, found: SegmentEvent) -> ChartEvent:
+        if found.kind == "started":
+            self.ctx.say(f"the tutor's {found.hand.replace('_', ' ')} moves {found.object}")
+            return SegmentStarted(found.time)
+        memory = self.session.perception.short_term
+        linked = {r: o for r, o in memory.linked_at(found.time).items() if o is not None}
+        record = DemonstrationRecord(found.start, found.time, found.hand, found.object, linked)
+        self.demonstrations.append(record)
+        label = f"demonstration {len(self.demonstrations)}"
+        try:
+            end = min(found.time + self.segmenter.merge_gap, self.session.world.time)  # until the object rests
+            demonstration = demonstration_from_memory(memory, self.session.pom, found.start, end, found.object, label)
+            demonstration.check_relative_motion()
+        except (NotADemonstration, ValueError) as why:
+            record.verdict = f"not a demonstration: {why}"
+            roles = tuple(r for r, o in linked.items() if o == found.object)
+            return SegmentEnded(found.time, found.start, roles)
+        self._pending = (record, demonstration)
+        return SegmentEnded(found.time, found.start, tuple(linked))
+
+    # -- ChartHost -----------------------------------------------------------------------
+
+    def start_primitive(self, task: Task) -> None:
+        primitive = self._primitive(task)
+        if primitive is None:
+            return
+        self.ctx.time = self.session.world.time
+        primitive.start(self.ctx)
+        self._running[(task.state, task.primitive)] = (task, primitive)
+
+    def stop_primitive(self, task: Task) -> None:
+        _, primitive = self._running.pop((task.state, task.primitive), (None, None))
+        if primitive is not None:
+            primitive.stop(self.ctx)
+
+    def learn(self) -> None:
+        if self._pending is None:
+            self.log("There is no demonstration to remember.")
+            return
+        record, demonstration = self._pending
+        self._pending = None
+        report = self.learner.remember(demonstration)
+        self.reports.append(report)
+        record.verdict, record.metric, record.ranking, record.request = (
+            "remembered", report.metric, report.ranking, report.request)
+        if report.skill is not None:
+            path = self.skill_memory.store(report.skill)
+            top = ", ".join(f"{name} {score:.1f}" for name, score in list(report.ranking.items())[:3])
+            how = "learned anew" if report.relearned else "updated incrementally"
+            self.log(f"skill {report.skill.name} {how} from {report.count} demonstrations in "
+                     f"{report.skill.task_space} (metric {report.metric:.2f}; pool: {top}); stored in {path}")
+        if report.request is not None:
+            self.requests.append({"t": round(self.session.world.time, 3), "after": report.count,
+                                  "reason": report.request})
+
+    def discard(self) -> None:
+        if self._pending is not None:
+            self._pending[0].verdict = "ignored"
+        self._pending = None
+
+    def has_skill(self) -> bool:
+        return self.learner.skill is not None
+
+    def learning_request(self) -> str | None:
+        return self.reports[-1].request if self.reports else None
+
+    def log(self, message: str) -> None:
+        self.ctx.say(message)
+
+    # -- primitives of the chart's tasks -------------------------------------------------
+
+    def _primitive(self, task: Task) -> Primitive | None:
+        """The primitive that runs `task`, or None for tasks that need no movement."""
+        kind = task.primitive
+        if kind in ("attention", "segmentation", "hold"):
+            if kind == "attention":
+                self._look("attention")
+            return None
+        if kind == "look_at":
+            return Gazing(task.target, self._look)
+        if kind == "sequence":
+            self._prepare(task)
+            return None
+        return self._step(task.step)
+
+    def _look(self, target: str | None) -> None:
+        """Turn the head: "tutor" and "attention" follow the attention's gaze point, L1/L2 the object."""
+        attention = self.session.attention
+        attention.waiting_for_tutor = target == "tutor"
+        if target in ("tutor", "attention"):
+            if not self.session.pom.tree.has(GAZE_NODE):
+                self.session.follow_attention()
+            LookAt(GAZE_NODE).start(self.ctx)
+        elif target in self.roles:
+            LookAt(self.roles[target]).start(self.ctx)
+
+    def _prepare(self, task: Task) -> None:
+        """Entering a sequence: fix the linked objects' roles and slot the learned skill."""
+        linked = {r: o for r, o in self.session.pom.linked.items() if o is not None}
+        sequence = task.sequence
+        assert sequence is not None and self.learner.skill is not None
+        try:
+            missing = [role for role in sequence.slot.relates if role not in linked]
+            if missing:
+                raise SkillDoesNotFit(f"no object is linked as {', '.join(missing)}")
+            self.filled = self.procedural.fill(sequence.name, self.learner.skill)
+        except SkillDoesNotFit as error:
+            self.chart.dispatch(PrimitiveFailed(self.session.world.time, task.state, "sequence", reason=str(error)))
+            return
+        self.roles = {role: linked[role] for role in sequence.slot.relates}
+        self.homes = {obj: self.session.pom.pose(obj)[:3, 3].copy() for obj in self.roles.values()}
+        self.log(f"the {sequence.name.replace('_', '-')} sequence with {self.learner.skill.task_space}: "
+                 + ", ".join(f"{role} = {obj}" for role, obj in self.roles.items()))
+
+    def _step(self, step: Step | None) -> Primitive:
+        assert step is not None
+        roles, table = self.roles, self.session.world.scene.table
+        if step.kind == "reach":
+            return _together(step.name, [ReachPreGrasp(side, roles[role]) for side, role in step.hands.items()])
+        if step.kind == "grasp":
+            return _together(step.name, [Grasp(side, roles[role]) for side, role in step.hands.items()])
+        if step.kind == "lift":
+            return _together(step.name, [Lift(roles[role], height) for role, height in step.heights.items()])
+        if step.kind == "skill":
+            assert self.filled is not None
+            return LearnedMovement(self.filled.skill)
+        if step.kind == "release":
+            return _together(step.name, [Release(side, onto=roles.get(what, WORLD) if what != "world" else WORLD)
+                                         for side, what in step.hands.items()])
+        if step.kind == "place":
+            return _together(step.name, [place_on_table(roles[role], tuple(self.homes[roles[role]][:2]), table.height)
+                                         for role in step.objects])
+        if step.kind == "return":
+            return ReturnToRest(tuple(step.sides))
+        raise ValueError(f"procedural memory step {step.name!r} has unknown kind {step.kind!r}")
+
+    # -- the result ----------------------------------------------------------------------
+
+    def summary(self) -> dict[str, Any]:
+        """What was learned and how: the JSON-ready part of a run's result."""
+        skill = self.learner.skill
+        return {
+            "mode": "learned",
+            "selected_space": None if skill is None else skill.task_space,
+            "pool_scores": {} if not self.reports else {k: round(v, 3) for k, v in self.reports[-1].ranking.items()},
+            "demonstrations": [d.as_dict() for d in self.demonstrations],
+            "metric_after_each": [None if r.metric is None else round(r.metric, 4) for r in self.reports],
+            "requests": self.requests,
+            "chart": self.recorder.entries,
+            "outcome": self.chart.outcome,
+            "roles": self.roles,
+            "configuration": active_configuration(self.chart),
+        }
+
+
+class Gazing(Primitive):
+    """Look at a target ("tutor", "L1", "L2") and keep looking; converged once it has looked for `dwell` s."""
+
+    def __init__(self, target: str | None, look: Callable[[str | None], None], dwell: float = 1.0) -> None:
+        self.target, self.look, self.dwell = target, look, dwell
+        self.name = f"look at {target}"
+        self._since = 0.0
+
+    def start(self, ctx) -> None:
+        self.look(self.target)
+        self._since = ctx.time
+
+    def tick(self, ctx) -> Status:
+        return Status.DONE if ctx.time - self._since >= self.dwell else Status.RUNNING
+
+
+def _together(name: str, primitives: Sequence[Primitive]) -> Primitive:
+    """One primitive, or several side by side."""
+    return primitives[0] if len(primitives) == 1 else Parallel(name, list(primitives))

@@ -1,0 +1,115 @@
+"""`tutelage run stacking`: the tutor teaches the stacking, the robot learns it and stacks new objects.
+
+The tutor plays the shipped script `tutelage/scripts/stacking.toml` (five confirmed
+demonstrations with objects of different sizes and shapes, one rejected), then points
+at two objects no demonstration used, the one to stack on first, and asks with the left
+hand (one-handed) or both hands (bimanual). The robot reproduces with the learned
+primitive; success is read from the simulator as in the scripted run.
+
+`objects="candle"` swaps the two new objects for a candle and a candle holder whose top
+is not above its centre: only a space between the right feature points puts the
+candle in the holder's cup (paper Sect. 6.1).
+"""
+
+from __future__ import annotations
+
+import time as wallclock
+from collections.abc import Callable, Sequence
+from dataclasses import replace
+from pathlib import Path
+from typing import Any
+
+from tutelage.architecture.interactive import InteractiveSession
+from tutelage.architecture.session import Session
+from tutelage.description.objects import candle, candle_holder
+from tutelage.description.robot import builtin_humanoid
+from tutelage.description.tutor import builtin_tutor
+from tutelage.memory.procedural import ProceduralMemory
+from tutelage.scenarios import gestures as g
+from tutelage.scenarios.scene import Region, SceneDescription, place
+from tutelage.scenarios.success import check_stacking
+from tutelage.scenarios.tutor_script import SHIPPED_SCRIPTS, load_script
+
+STACKING_SCRIPT = SHIPPED_SCRIPTS / "stacking.toml"
+NEW_OBJECTS = ("cyan", "white")
+"""The script's two objects no demonstration uses: cyan is put on white."""
+OBJECT_SETS = ("blocks", "candle")
+INSTRUCTIONS = {"one": "left", "both": "both"}
+SEQUENCES = {"one": "one_handed", "both": "bimanual"}
+MAX_TIME = 400.0
+"""[s] of simulated time the whole session may take."""
+
+
+def with_candle(scene: SceneDescription, seed: int) -> SceneDescription:
+    """The scene with a candle and a candle holder where the two new objects stood."""
+    regions = {name: Region((p.x, p.x), (p.y, p.y)) for name, p in scene.placements.items() if name not in NEW_OBJECTS}
+    top, bottom = (scene.placements[n] for n in NEW_OBJECTS)
+    regions["candle"] = Region((top.x, top.x), (top.y, top.y))
+    regions["holder"] = Region((bottom.x, bottom.x), (bottom.y, bottom.y))
+    objects = [o for n, o in scene.objects.items() if n not in NEW_OBJECTS] + [candle(), candle_holder()]
+    placed = place(objects, regions, seed, scene.table, min_gap=0.0)
+    return replace(placed, contents=scene.contents)
+
+
+def instruction(top: str, bottom: str, hands: str) -> list[g.Gesture]:
+    """Point at the object to stack on, then at the one to move, and ask with a raised hand."""
+    return [g.Point(bottom, seconds=2.0), g.Wait(1.5), g.Point(top, seconds=3.0), g.RaiseHand(INSTRUCTIONS[hands]),
+            g.Wait(1.0), g.LowerHands()]
+
+
+def run_learned_stacking(
+    hands: str,
+    seed: int,
+    objects: str = "blocks",
+    task_space: str | None = None,
+    sensor: str = "tracker",
+    script: str | Path = STACKING_SCRIPT,
+    echo: Callable[[str], None] | None = print,
+    observers: Sequence[Callable[[Session], None]] = (),
+) -> dict[str, Any]:
+    """The whole interactive stacking session; returns its JSON-ready result."""
+    if hands not in INSTRUCTIONS:
+        raise ValueError(f"hands must be 'one' or 'both', got {hands!r}")
+    if objects not in OBJECT_SETS:
+        raise ValueError(f"objects must be one of {OBJECT_SETS}, got {objects!r}")
+    started = wallclock.perf_counter()
+    taught = load_script(script, seed)
+    scene = with_candle(taught.scene, seed) if objects == "candle" else taught.scene
+    top, bottom = ("candle", "holder") if objects == "candle" else NEW_OBJECTS
+    interactive = InteractiveSession(
+        builtin_humanoid(), scene, builtin_tutor(), list(taught.steps) + instruction(top, bottom, hands),
+        ProceduralMemory.shipped("stacking"), "stacking", task_space=task_space, sensor=sensor, seed=seed, echo=echo,
+    )
+    session = interactive.session
+    session.observers.extend(observers)
+    outcome = interactive.run(MAX_TIME)
+    session.settle(1.0)
+    roles = interactive.roles
+    measured = check_stacking(session.world, top, bottom)
+    done = outcome == f"{SEQUENCES[hands]}_done"
+    right_objects = roles == {"L1": top, "L2": bottom}
+    wall = wallclock.perf_counter() - started
+    failure = None
+    if not done:
+        failure = f"the session ended in {outcome}" if outcome else f"no outcome within {MAX_TIME:.0f} s"
+    elif not right_objects:
+        failure = f"the robot took L1 = {roles.get('L1')}, L2 = {roles.get('L2')}, not {top} onto {bottom}"
+    elif not measured.success:
+        failure = "the simulator does not see the top resting on the bottom"
+    return {
+        "scenario": "stacking",
+        "hands": hands,
+        "objects": objects,
+        "sensor": sensor,
+        "task_space_forced": task_space,
+        "seed": seed,
+        **interactive.summary(),
+        "success": bool(done and right_objects and measured.success),
+        "failure": failure,
+        "measured": measured.as_dict(),
+        "sim_time_s": round(session.world.time, 4),
+        "wall_time_s": round(wall, 3),
+        "real_time_factor": round(session.world.time / wall, 2),
+        "placements": {n: [p.x, p.y, p.yaw] for n, p in scene.placements.items()},
+        "log": session.ctx.log,
+    }
