@@ -127,8 +127,11 @@ def test_demonstrations_vary_with_the_seed_and_repeat_with_it():
     assert len(a) != len(c) or np.abs(a[:n] - c[:n]).max() > 0.01
 
 
-@pytest.mark.parametrize("seed", [0, 1])
+@pytest.mark.slow
+@pytest.mark.parametrize("seed", range(5))
 def test_the_tutor_pours_grains_from_the_bottle_into_the_glass(seed):
+    """The pour is physically robust: 9 or more of the 10 grains land in the glass, which stays upright
+    (benchmarks/tutor_pour.py: 10 of 10 for every seed 0-19)."""
     world = World(builtin_humanoid(), pouring_scene(seed), tutor=builtin_tutor())
     home, glass = world.object_pose("bottle").position.copy(), world.object_pose("glass").position.copy()
     tutor = ScriptedTutor(world, [g.Pour("bottle", into="glass")], seed)
@@ -145,9 +148,8 @@ def test_the_tutor_pours_grains_from_the_bottle_into_the_glass(seed):
     assert across < 0.05 and 0.0 < above < 0.08, "its mouth is over the glass's rim"
     for _ in range(100):
         world.step()
-    # Spilled grains may wedge under the glass's edge and tip it a little.
     standing = world.object_pose("glass")
-    assert standing.rotation[2, 2] > np.cos(np.radians(20)) and np.hypot(*(standing.position - glass)[:2]) < 0.03, "the glass still stands"
+    assert standing.rotation[2, 2] > np.cos(np.radians(5)) and np.hypot(*(standing.position - glass)[:2]) < 0.01, "the glass stands where it stood"
     bottle = world.object_pose("bottle")
     assert bottle.rotation[2, 2] > np.cos(np.radians(5)) and np.hypot(*(bottle.position - home)[:2]) < 0.03
-    assert world.grains_in("bottle") == 0 and world.grains_in("glass") >= 5, "most grains are in the glass"
+    assert world.grains_in("bottle") == 0 and world.grains_in("glass") >= 9, "9 or more of the 10 grains are in the glass"
