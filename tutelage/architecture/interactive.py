@@ -55,6 +55,9 @@ from tutelage.sequencing.scripted import Grasp, Lift, LookAt, ReachPreGrasp, Rel
 
 TUTOR_HAND = Sphere(0.045)
 """The tutor's hand as segmentation sees it [m]: a sphere about the tracked hand centre."""
+AT_REST = 1.5
+"""[s] a demonstration goes on this long after its segment, the moved object at rest where it
+was put: the relation the movement ends in is the one the demonstrations agree on most."""
 LOST_CONFIDENCE = 0.2
 """A linked object whose confidence (eq. 1) falls below this is lost."""
 
@@ -227,7 +230,8 @@ class InteractiveSession:
         label = f"demonstration {len(self.demonstrations)}"
         try:
             end = min(found.time + self.segmenter.merge_gap, self.session.world.time)  # until the object rests
-            demonstration = demonstration_from_memory(memory, self.session.pom, found.start, end, found.object, label)
+            demonstration = demonstration_from_memory(memory, self.session.pom, found.start, end, found.object, label,
+                                                      linked_at=found.time)
             demonstration.check_relative_motion()
         except (NotADemonstration, ValueError) as why:
             record.verdict = f"not a demonstration: {why}"
@@ -257,6 +261,9 @@ class InteractiveSession:
             return
         record, demonstration = self._pending
         self._pending = None
+        memory, end = self.session.perception.short_term, min(record.end + AT_REST, self.session.world.time)
+        demonstration = demonstration_from_memory(memory, self.session.pom, record.start, end, record.moved,
+                                                  demonstration.label, linked_at=record.end)
         report = self.learner.remember(demonstration)
         self.reports.append(report)
         record.verdict, record.metric, record.ranking, record.request = (

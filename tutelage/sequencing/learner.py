@@ -41,17 +41,23 @@ class NotADemonstration(ValueError):
 
 
 def demonstration_from_memory(
-    memory: ShortTermMemory, pom: PersistentObjectMemory, start: float, end: float, moved: str, label: str
+    memory: ShortTermMemory,
+    pom: PersistentObjectMemory,
+    start: float,
+    end: float,
+    moved: str,
+    label: str,
+    linked_at: float | None = None,
 ) -> Demonstration:
     """The window [start, end] s of short-term memory as a demonstration on L1 and L2.
 
     `moved` is the object the tutor's hand moved. L1 and L2 are the linked objects at
-    the end of the window; the moved object must be one of them.
+    time `linked_at` (the end of the window if None); the moved object must be one of them.
 
     Raises:
         NotADemonstration: naming why (an unlinked object, objects unknown in the window).
     """
-    linked = memory.linked_at(end)
+    linked = memory.linked_at(end if linked_at is None else linked_at)
     l1, l2 = linked.get("L1"), linked.get("L2")
     if l1 is None or l2 is None:
         raise NotADemonstration(f"{label}: {moved} was moved while fewer than two objects were linked")
