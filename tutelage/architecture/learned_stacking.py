@@ -1,8 +1,8 @@
 """`tutelage run stacking`: the tutor teaches the stacking, the robot learns it and stacks new objects.
 
 The tutor plays the shipped script `tutelage/scripts/stacking.toml` (five confirmed
-demonstrations with objects of different sizes and shapes, one rejected), then points
-at two objects no demonstration used, the one to stack on first, and asks with the left
+demonstrations with objects of different sizes and shapes, one rejected), then shakes
+two objects no demonstration used, the one to stack on first, and asks with the left
 hand (one-handed) or both hands (bimanual). The robot reproduces with the learned
 primitive; success is read from the simulator as in the scripted run.
 
@@ -28,6 +28,7 @@ from tutelage.memory.procedural import ProceduralMemory
 from tutelage.scenarios import gestures as g
 from tutelage.scenarios.scene import Region, SceneDescription, place
 from tutelage.scenarios.success import check_stacking
+from tutelage.scenarios.tutor import TutorError
 from tutelage.scenarios.tutor_script import SHIPPED_SCRIPTS, load_script
 
 STACKING_SCRIPT = SHIPPED_SCRIPTS / "stacking.toml"
@@ -51,10 +52,10 @@ def with_candle(scene: SceneDescription, seed: int) -> SceneDescription:
     return replace(placed, contents=scene.contents)
 
 
-def instruction(top: str, bottom: str, hands: str) -> list[g.Gesture]:
-    """Point at the object to stack on, then at the one to move, and ask with a raised hand."""
-    return [g.Point(bottom, seconds=2.0), g.Wait(1.5), g.Point(top, seconds=3.0), g.RaiseHand(INSTRUCTIONS[hands]),
-            g.Wait(1.0), g.LowerHands()]
+def instruction(top: str, bottom: str, hands: str, bottom_graspable: bool = True) -> list[g.Gesture]:
+    """Shake the object to stack on (tap it, if a hand cannot hold it), then the one to move; ask with a raised hand."""
+    cue = g.Shake(bottom, seconds=3.0) if bottom_graspable else g.Tap(bottom, times=5)
+    return [cue, g.Shake(top, seconds=3.0), g.RaiseHand(INSTRUCTIONS[hands]), g.Wait(1.0), g.LowerHands()]
 
 
 def run_learned_stacking(
@@ -76,26 +77,34 @@ def run_learned_stacking(
     taught = load_script(script, seed)
     scene = with_candle(taught.scene, seed) if objects == "candle" else taught.scene
     top, bottom = ("candle", "holder") if objects == "candle" else NEW_OBJECTS
+    asked = instruction(top, bottom, hands, bottom_graspable=scene.objects[bottom].grasp is not None)
     interactive = InteractiveSession(
-        builtin_humanoid(), scene, builtin_tutor(), list(taught.steps) + instruction(top, bottom, hands),
+        builtin_humanoid(), scene, builtin_tutor(), list(taught.steps) + asked,
         ProceduralMemory.shipped("stacking"), "stacking", task_space=task_space, sensor=sensor, seed=seed, echo=echo,
     )
     session = interactive.session
     session.observers.extend(observers)
-    outcome = interactive.run(MAX_TIME)
-    session.settle(1.0)
+    tutor_failure = None
+    try:
+        outcome = interactive.run(MAX_TIME)
+        session.settle(1.0)
+    except TutorError as error:  # the scripted tutor could not play a step: the run says so, the robot is not to blame
+        outcome, tutor_failure = None, f"the tutor could not go on: {error}"
     roles = interactive.roles
     measured = check_stacking(session.world, top, bottom)
     done = outcome == f"{SEQUENCES[hands]}_done"
     right_objects = roles == {"L1": top, "L2": bottom}
     wall = wallclock.perf_counter() - started
-    failure = None
-    if not done:
+    if tutor_failure is not None:
+        failure = tutor_failure
+    elif not done:
         failure = f"the session ended in {outcome}" if outcome else f"no outcome within {MAX_TIME:.0f} s"
     elif not right_objects:
         failure = f"the robot took L1 = {roles.get('L1')}, L2 = {roles.get('L2')}, not {top} onto {bottom}"
     elif not measured.success:
         failure = "the simulator does not see the top resting on the bottom"
+    else:
+        failure = None
     return {
         "scenario": "stacking",
         "hands": hands,
