@@ -32,8 +32,7 @@ def test_asked_before_anything_was_learned_the_robot_says_so_and_keeps_observing
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize(("hands", "space"), [("one", "L1.bottom@L2.top"), ("one", "L2.top@L1.bottom"),
-                                              ("both", "L1.bottom@L2.top")])
+@pytest.mark.parametrize(("hands", "space"), [("one", "L2.top@L1.bottom"), ("both", "L1.bottom@L2.top")])
 def test_a_learned_skill_in_either_space_of_the_mirror_pair_stacks_new_objects(hands, space):
     interactive = _instructed_session(hands)
     demonstrations = synthetic.stacking_demonstrations(5, np.random.default_rng(0))

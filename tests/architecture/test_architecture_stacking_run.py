@@ -45,7 +45,7 @@ def test_cli_writes_the_json_result(tmp_path, capsys):
 ])
 def test_the_tutor_asks_by_posture_and_the_robot_stacks_as_it_understood(hands, posture, sequence, tmp_path):
     path = tmp_path / "stacking.run.npz"
-    code = main(["run", "stacking", "--hands", hands, "--tutor", "posture", "--seed", "4",
+    code = main(["run", "stacking", "--scripted", "--hands", hands, "--tutor", "posture", "--seed", "4",
                  "--result", str(tmp_path / "result.json"), "--record", str(path), "--quiet"])
     result = json.loads((tmp_path / "result.json").read_text())
     assert code == 0 and result["success"], result["failure"]

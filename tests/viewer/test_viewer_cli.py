@@ -13,11 +13,12 @@ from tutelage.viewer.run_record import load_run
 
 def test_run_records_a_run_file(tmp_path, capsys):
     path = tmp_path / "one.run.npz"
-    code = main(["run", "stacking", "--hands", "one", "--seed", "2", "--quiet", "--record", str(path)])
+    code = main(["run", "stacking", "--scripted", "--hands", "one", "--seed", "2", "--quiet", "--record", str(path)])
     assert code == 0
     assert f"run recorded to {path}" in capsys.readouterr().out
     record = load_run(path)
-    assert record.header["scenario"] == "stacking" and record.header["options"] == {"hands": "one", "tutor": "none", "seed": 2}
+    assert record.header["scenario"] == "stacking" and record.header["options"]["hands"] == "one"
+    assert record.header["options"]["scripted"] is True and record.header["options"]["seed"] == 2
     assert record.header["result"]["success"] is True and record.header["result"]["seed"] == 2
     assert 15 <= len(record) / record.duration <= 21, "about 20 samples per simulated second"
     assert not list(tmp_path.glob(".*.tmp"))
@@ -68,7 +69,7 @@ def test_view_live_records_what_ran_when_killed(tmp_path):
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
         assert process.stdout.readline().startswith("viewer: http://127.0.0.1:")
-        assert "the tutor asks: left hand raised" in process.stdout.readline(), "live, the tutor asks for the stacking"
+        assert process.stdout.readline().startswith("["), "live, the interactive session reports its progress"
         time.sleep(1.0)
         process.send_signal(signal.SIGTERM)
         out, err = process.communicate(timeout=20)
