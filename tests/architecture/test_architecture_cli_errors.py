@@ -164,8 +164,9 @@ def test_a_missing_script_or_a_folder_is_a_one_line_error(tmp_path):
 
 def test_the_help_offers_only_what_is_accepted():
     view = tutelage("view", "--help").stdout
-    sensor_help = view.split("--sensor {tracker,camera}")[-1]  # the last option's help
+    sensor_help = view.split("--sensor {tracker,camera}")[-1].split("\n  --")[0]  # that option's help alone
     assert "tracker = the motion tracker" in sensor_help and "both" not in sensor_help and "each in turn" not in view
     assert "--port PORT" in view and "1-65535" in view
     run = " ".join(tutelage("run", "--help").stdout.split())  # argparse wraps the help lines
-    assert "--sensor {both,tracker,camera}" in run and "FILE.toml: tracker|camera" in run
+    assert "stacking: tracker|camera" in run and "attention: both|tracker|camera" in run
+    assert "FILE.toml: tracker|camera" in run

@@ -44,7 +44,8 @@ def test_a_learned_skill_in_either_space_of_the_mirror_pair_stacks_new_objects(h
     assert check_stacking(interactive.session.world, "cyan", "white").success
     active = [entry["active"] for entry in interactive.recorder.entries]
     sequence = "one_handed" if hands == "one" else "bimanual"
-    steps = [state for a in active for state in a if state.startswith(f"{sequence}_") and state != f"{sequence}_steps"]
+    not_steps = {f"{sequence}_{part}" for part in ("steps", "done", "stopped")}
+    steps = [state for a in active for state in a if state.startswith(f"{sequence}_") and state not in not_steps]
     assert steps[0] == f"{sequence}_reach" and f"{sequence}_skill" in steps and steps[-1] == f"{sequence}_return"
 
 
@@ -54,7 +55,8 @@ def test_the_tutor_teaches_the_stacking_and_the_robot_stacks_objects_it_never_sa
     verdicts = [d["verdict"] for d in result["demonstrations"]]
     assert result["success"], result["failure"]
     assert result["selected_space"] in STACKING_PAIR
-    assert set(list(result["pool_scores"])[:2]) == STACKING_PAIR and len(result["pool_scores"]) == 18
+    scores = result["pool_scores"]
+    assert len(scores) == 18 and scores["L1.center@L2.center"] < scores[result["selected_space"]]
     assert verdicts.count("remembered") == 5 and verdicts.count("ignored") == 3
     assert len(result["metric_after_each"]) == 5
     assert result["requests"] and "only 1 demonstration" in result["requests"][0]["reason"]

@@ -30,7 +30,7 @@ MIN_DEMONSTRATIONS = 3
 """Fewer remembered demonstrations than this and the robot asks for another."""
 CLEAR_LEAD = 1.15
 """The best space is clearly ahead when its score is this many times that of every space outside its mirror pair."""
-MIN_DISPLACEMENT = 0.03
+MIN_DISPLACEMENT = 0.05
 """[m] a demonstration moves L1 at least this far relative to L2 (a shake ends where it began)."""
 END_SPREAD = 0.01
 """[m] RMS spread of the demonstrations' end points (in the skill's space) above which the robot asks for more."""
