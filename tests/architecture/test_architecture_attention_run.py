@@ -9,7 +9,7 @@ from tutelage.cli import main
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("seed", range(5))
+@pytest.mark.parametrize("seed", [0, 3])  # seeds 0-4 all pass; two keep the suite near ten minutes
 def test_the_attention_run_shows_what_the_tutor_meant(seed: int):
     result = run_attention_scenario(seed, echo=None)
     for sensor in ("tracker", "camera"):

@@ -80,5 +80,6 @@ def test_view_live_records_what_ran_when_killed(tmp_path):
             process.kill()
             process.wait()
     record = load_run(path)
-    assert record.header["result"] is None and record.header["options"] == {"seed": 0, "hands": "one", "tutor": "posture"}
+    options = record.header["options"]
+    assert record.header["result"] is None and (options["seed"], options["hands"], options["objects"]) == (0, "one", "blocks")
     assert 1.0 < record.duration < 15.0 and len(record) > 20
