@@ -29,7 +29,6 @@ from tutelage.description.robot import RobotDescription
 from tutelage.description.shapes import Sphere
 from tutelage.description.tutor import TutorDescription
 from tutelage.kinematics.tree import WORLD
-from tutelage.learning.demonstration import Demonstration
 from tutelage.learning.online_segmentation import OnlineSegmenter, SegmentEvent
 from tutelage.memory.procedural import FilledSequence, ProceduralMemory, SkillDoesNotFit, Step
 from tutelage.memory.skill_memory import SkillMemory
@@ -50,7 +49,7 @@ from tutelage.sequencing.events import (
 )
 from tutelage.sequencing.learned import LearnedMovement
 from tutelage.sequencing.learner import LearningReport, NotADemonstration, SkillLearner, demonstration_from_memory
-from tutelage.sequencing.primitive import Parallel, Primitive, Status
+from tutelage.sequencing.primitive import Parallel, Primitive, RobotContext, Status
 from tutelage.sequencing.scripted import Grasp, Lift, LookAt, ReachPreGrasp, Release, ReturnToRest, place_on_table
 
 TUTOR_HAND = Sphere(0.045)
@@ -135,7 +134,7 @@ class InteractiveSession:
         self.roles: dict[str, str] = {}
         self.filled: FilledSequence | None = None
         self.homes: dict[str, np.ndarray] = {}
-        self._pending: tuple[DemonstrationRecord, Demonstration] | None = None
+        self._pending: tuple[DemonstrationRecord, str] | None = None  # under confirmation, and its label
         self._running: dict[tuple[str, str], tuple[Task, Primitive]] = {}
         self._postures_seen = 0
         self._segmented_until = -np.inf
@@ -147,7 +146,7 @@ class InteractiveSession:
     # -- the loop ------------------------------------------------------------------------
 
     @property
-    def ctx(self):
+    def ctx(self) -> RobotContext:
         return self.session.ctx
 
     def run(self, max_time: float) -> str | None:
@@ -237,7 +236,7 @@ class InteractiveSession:
             record.verdict = f"not a demonstration: {why}"
             roles = tuple(r for r, o in linked.items() if o == found.object)
             return SegmentEnded(found.time, found.start, roles)
-        self._pending = (record, demonstration)
+        self._pending = (record, label)
         return SegmentEnded(found.time, found.start, tuple(linked))
 
     # -- ChartHost -----------------------------------------------------------------------
@@ -259,11 +258,11 @@ class InteractiveSession:
         if self._pending is None:
             self.log("There is no demonstration to remember.")
             return
-        record, demonstration = self._pending
+        record, label = self._pending
         self._pending = None
         memory, end = self.session.perception.short_term, min(record.end + AT_REST, self.session.world.time)
         demonstration = demonstration_from_memory(memory, self.session.pom, record.start, end, record.moved,
-                                                  demonstration.label, linked_at=record.end)
+                                                  label, linked_at=record.end)
         report = self.learner.remember(demonstration)
         self.reports.append(report)
         record.verdict, record.metric, record.ranking, record.request = (
