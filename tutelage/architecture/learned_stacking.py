@@ -6,9 +6,9 @@ two objects no demonstration used, the one to stack on first, and asks with the 
 hand (one-handed) or both hands (bimanual). The robot reproduces with the learned
 primitive; success is read from the simulator as in the scripted run.
 
-`objects="candle"` swaps the two new objects for a candle and a candle holder whose top
-is not above its centre: only a space between the right feature points puts the
-candle in the holder's cup (paper Sect. 6.1).
+`objects="candle"` swaps the two new objects for a candle and a candlestick whose cup
+sits on an arm beside its stem, so its top is not above its centre: only a space
+between the right feature points puts the candle in the cup (paper Sect. 6.1).
 """
 
 from __future__ import annotations
@@ -52,10 +52,9 @@ def with_candle(scene: SceneDescription, seed: int) -> SceneDescription:
     return replace(placed, contents=scene.contents)
 
 
-def instruction(top: str, bottom: str, hands: str, bottom_graspable: bool = True) -> list[g.Gesture]:
-    """Shake the object to stack on (tap it, if a hand cannot hold it), then the one to move; ask with a raised hand."""
-    cue = g.Shake(bottom, seconds=3.0) if bottom_graspable else g.Tap(bottom, times=5)
-    return [cue, g.Shake(top, seconds=3.0), g.RaiseHand(INSTRUCTIONS[hands]), g.Wait(1.0), g.LowerHands()]
+def instruction(top: str, bottom: str, hands: str) -> list[g.Gesture]:
+    """Shake the object to stack on, then the one to move; ask with a raised hand."""
+    return [g.Shake(bottom, seconds=3.0), g.Shake(top, seconds=3.0), g.RaiseHand(INSTRUCTIONS[hands]), g.Wait(1.0), g.LowerHands()]
 
 
 def run_learned_stacking(
@@ -77,7 +76,7 @@ def run_learned_stacking(
     taught = load_script(script, seed)
     scene = with_candle(taught.scene, seed) if objects == "candle" else taught.scene
     top, bottom = ("candle", "holder") if objects == "candle" else NEW_OBJECTS
-    asked = instruction(top, bottom, hands, bottom_graspable=scene.objects[bottom].grasp is not None)
+    asked = instruction(top, bottom, hands)
     interactive = InteractiveSession(
         builtin_humanoid(), scene, builtin_tutor(), list(taught.steps) + asked,
         ProceduralMemory.shipped("stacking"), "stacking", task_space=task_space, sensor=sensor, seed=seed, echo=echo,

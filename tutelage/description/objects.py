@@ -239,20 +239,24 @@ def candle(name: str = "candle", radius: float = 0.014, height: float = 0.12, ma
 
 
 def candle_holder(name: str = "holder", rgba: tuple[float, ...] = (0.72, 0.55, 0.2, 1.0), mass: float = 0.5) -> ObjectDescription:
-    """A candle holder whose cup sits on an arm beside its base: its top is *not* above its centre.
+    """A candlestick whose cup sits on an arm beside its stem: its top is *not* above its centre.
 
-    A heavy round base, a post at its rim and a shallow cup carried 4 cm off the base's
-    axis; `top` is the centre of the cup's floor, where a candle stands. The holder
-    has no side grasp (its base is too low for a hand): it stays on the table.
+    A heavy round base, a central stem a hand can hold from the side, and at the stem's
+    head an arm along +x carrying a shallow cup 4.5 cm off the axis. `top` is the
+    centre of the cup's floor, where a candle stands; `center` is on the axis, half way
+    up, so a movement learned between centres puts the candle against the stem.
     """
-    cup_x, cup_floor, cup_radius = 0.04, 0.075, 0.024
+    base_height, stem_radius, stem_top = 0.014, 0.014, 0.115
+    cup_x, cup_radius, arm_half_height = 0.045, 0.024, 0.005
+    cup_floor = stem_top + 0.004
     parts = [
-        Part(Cylinder(0.05, 0.008), (0.0, 0.0, 0.008)),
-        Part(Cylinder(0.008, 0.035), (cup_x, 0.0, 0.016 + 0.035)),
-        Part(Cylinder(cup_radius + 0.003, 0.004), (cup_x, 0.0, cup_floor - 0.004)),
+        Part(Cylinder(0.05, base_height / 2.0), (0.0, 0.0, base_height / 2.0)),
+        Part(Cylinder(stem_radius, (stem_top - base_height) / 2.0), (0.0, 0.0, (stem_top + base_height) / 2.0)),
+        Part(Box((cup_x / 2.0, 0.008, arm_half_height)), (cup_x / 2.0, 0.0, stem_top - arm_half_height)),
+        Part(Cylinder(cup_radius + 0.003, 0.002), (cup_x, 0.0, cup_floor - 0.002)),
         *[
             Part(p.shape, (p.pos[0] + cup_x, p.pos[1], p.pos[2]), p.quat)
-            for p in ring(cup_radius + 0.0015, cup_floor - 0.008, cup_floor + 0.012, 0.003, segments=12)
+            for p in ring(cup_radius + 0.0015, cup_floor - 0.004, cup_floor + 0.014, 0.003, segments=12)
         ],
     ]
     return ObjectDescription(
@@ -261,8 +265,8 @@ def candle_holder(name: str = "holder", rgba: tuple[float, ...] = (0.72, 0.55, 0
         parts=tuple(parts),
         rgba=tuple(rgba),
         mass=mass,
-        feature_points=_features((cup_x, 0.0, cup_floor), (0.0, 0.0, 0.044)),
-        grasp=None,
+        feature_points=_features((cup_x, 0.0, cup_floor), (0.0, 0.0, cup_floor / 2.0)),
+        grasp=SideGrasp(height=0.05, radius=stem_radius),
     )
 
 
