@@ -3,6 +3,7 @@
     tutelage run SCENARIO|FILE.toml ...   headless, judged in the simulator (tutelage.architecture.cli)
     tutelage view ...                     live or replayed in the browser (tutelage.viewer.command)
     tutelage chart NAME                   the session's state chart for task NAME (tutelage.architecture.cli)
+    tutelage sweep SCENARIO|FILE.toml ... many seeds and conditions, summarised (tutelage.architecture.sweep)
 
 It sits on top so that the loop (`architecture`) never imports the viewer: a run's
 `--record` recorder is made here and handed to the run as an observer. Every bad
@@ -15,6 +16,7 @@ import argparse
 import sys
 
 from tutelage.architecture import cli as run_cli
+from tutelage.architecture import sweep
 from tutelage.viewer import command as view_command
 
 
@@ -32,6 +34,7 @@ def parser() -> argparse.ArgumentParser:
     run_cli.add_run_arguments(commands.add_parser("run", help="run a scenario or play a tutor script, headless"))
     view_command.add_arguments(commands.add_parser("view", help="watch a run live or replayed in the browser"))
     run_cli.add_chart_arguments(commands.add_parser("chart", help="print the session's state chart (states and transitions)"))
+    sweep.add_sweep_arguments(commands.add_parser("sweep", help="run a scenario over seeds and conditions; success rates and plots"))
     return top
 
 
@@ -42,6 +45,8 @@ def main(argv: list[str] | None = None) -> int:
             return view_command.main(args)
         if args.command == "chart":
             return run_cli.chart_command(args)
+        if args.command == "sweep":
+            return sweep.sweep_command(args)
         return _run(args)
     except run_cli.UsageError as error:
         print(f"tutelage {args.command}: error: {error}", file=sys.stderr)

@@ -17,6 +17,7 @@ from typing import Any
 from tutelage.architecture.session import Session
 from tutelage.description.robot import builtin_humanoid
 from tutelage.description.tutor import builtin_tutor
+from tutelage.perception.motion_tracker import TrackerSettings
 from tutelage.scenarios import gestures as g
 from tutelage.scenarios.scene import attention_scene
 from tutelage.scenarios.tutor_script import TutorScript
@@ -58,6 +59,7 @@ def run_attention(
     echo: Callable[[str], None] | None = print,
     sample_period: float = 0.1,
     observers: Sequence[Callable[[Session], None]] = (),
+    tracker: TrackerSettings = TrackerSettings(),
 ) -> dict[str, Any]:
     """Play `script` with the robot attending through `sensor`; returns the record of the run.
 
@@ -68,7 +70,8 @@ def run_attention(
     """
     started = wallclock.perf_counter()
     session = Session(
-        builtin_humanoid(), script.scene, echo=None, tutor=builtin_tutor(), gestures=script.steps, sensor=sensor, seed=seed
+        builtin_humanoid(), script.scene, echo=None, tutor=builtin_tutor(), gestures=script.steps, sensor=sensor,
+        tracker=tracker, seed=seed,
     )
     session.observers.extend(observers)
     session.follow_attention()
@@ -149,16 +152,20 @@ def run_attention_scenario(
     sensors: tuple[str, ...] = ("tracker", "camera"),
     echo: Callable[[str], None] | None = print,
     observers: Sequence[Callable[[Session], None]] = (),
+    tracker: TrackerSettings = TrackerSettings(),
 ) -> dict[str, Any]:
     """The attention run with each sensor in turn; the result holds every record and its checks.
 
-    `observers` watch the first sensor's session only (a run recorder records one run).
+    `observers` watch the first sensor's session only (a run recorder records one run);
+    `tracker` sets the motion tracker's noise and dropouts. "failure" names the failed checks.
     """
     script = attention_script(seed)
     result: dict[str, Any] = {"scenario": "attention", "seed": seed, "script": [s.describe() for s in script.steps]}
     for k, sensor in enumerate(sensors):
-        record = run_attention(script, sensor, seed, echo=echo, observers=observers if k == 0 else ())
+        record = run_attention(script, sensor, seed, echo=echo, observers=observers if k == 0 else (), tracker=tracker)
         record["checks"] = attention_checks(record)
         result[sensor] = record
-    result["success"] = all(all(result[s]["checks"].values()) for s in sensors)
+    failed = [f"{s} {name}" for s in sensors for name, ok in result[s]["checks"].items() if not ok]
+    result["success"] = not failed
+    result["failure"] = f"failed checks: {', '.join(failed)}" if failed else None
     return result

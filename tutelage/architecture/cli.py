@@ -16,7 +16,7 @@ from __future__ import annotations
 import argparse
 import os
 import tempfile
-from collections.abc import Iterable, Sequence
+from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -79,11 +79,15 @@ def chart_command(args: argparse.Namespace) -> int:
     return 0
 
 
-def add_scenario_options(parser: argparse.ArgumentParser, live: bool) -> None:
+def add_scenario_options(
+    parser: argparse.ArgumentParser, live: bool, listed: Callable[[str], tuple[str, ...]] | None = None
+) -> None:
     """Every scenario's `--NAME` options, for `tutelage run` or (`live`) `tutelage view`.
 
     They default to None, so that `scenario_options` tells a given option from an
     absent one; the help lists only the values accepted, and which scenario takes which.
+    With `listed` (for `tutelage sweep`), an option takes a list of values, parsed by
+    `listed` and each checked later by `scenario_options`.
     """
     users: dict[str, list[tuple[Scenario, Option]]] = {}
     for scenario in ALL_SCENARIOS:
@@ -96,7 +100,12 @@ def add_scenario_options(parser: argparse.ArgumentParser, live: bool) -> None:
             f"{title(s)}: {'|'.join(option.accepted(live))}, default {option.default_for(live)}" for s, option in takers
         )
         described = ", ".join(f"{v} = {meaning[v]}" for v in values)
-        parser.add_argument(f"--{name}", dest=name, choices=values, default=None, help=f"{takers[0][1].help}: {described} ({where})")
+        if listed is None:
+            parser.add_argument(f"--{name}", dest=name, choices=values, default=None,
+                                help=f"{takers[0][1].help}: {described} ({where})")
+        else:
+            parser.add_argument(f"--{name}", dest=name, type=listed, default=None, metavar="A,B,...",
+                                help=f"{takers[0][1].help}, one or more (comma-separated) of: {described} ({where})")
 
 
 def scenario_options(args: argparse.Namespace, scenario: Scenario, live: bool) -> dict[str, Any]:

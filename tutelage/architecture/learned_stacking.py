@@ -25,6 +25,7 @@ from tutelage.description.objects import candle, candle_holder
 from tutelage.description.robot import builtin_humanoid
 from tutelage.description.tutor import builtin_tutor
 from tutelage.memory.procedural import ProceduralMemory
+from tutelage.perception.motion_tracker import TrackerSettings
 from tutelage.scenarios import gestures as g
 from tutelage.scenarios.scene import Region, SceneDescription, place
 from tutelage.scenarios.success import check_stacking
@@ -63,6 +64,7 @@ def run_learned_stacking(
     objects: str = "blocks",
     task_space: str | None = None,
     sensor: str = "tracker",
+    tracker: TrackerSettings = TrackerSettings(),
     script: str | Path = STACKING_SCRIPT,
     echo: Callable[[str], None] | None = print,
     observers: Sequence[Callable[[Session], None]] = (),
@@ -79,7 +81,8 @@ def run_learned_stacking(
     asked = instruction(top, bottom, hands)
     interactive = InteractiveSession(
         builtin_humanoid(), scene, builtin_tutor(), list(taught.steps) + asked,
-        ProceduralMemory.shipped("stacking"), "stacking", task_space=task_space, sensor=sensor, seed=seed, echo=echo,
+        ProceduralMemory.shipped("stacking"), "stacking", task_space=task_space, sensor=sensor, tracker=tracker, seed=seed,
+        echo=echo,
     )
     session = interactive.session
     session.observers.extend(observers)

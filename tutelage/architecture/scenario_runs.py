@@ -11,9 +11,12 @@ from __future__ import annotations
 
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from tutelage.learning.task_space_pool import task_space_pool
+
+if TYPE_CHECKING:
+    from tutelage.perception.motion_tracker import TrackerSettings
 
 Observer = Callable[[Any], None]
 Echo = Callable[[str], None] | None
@@ -55,6 +58,9 @@ class Scenario:
     summary(result): the verdict line printed at the end.
     check(options): raises ValueError (one line, naming what is wrong) if the run
     cannot start with these options; called before anything runs.
+    tracker(options): whether a run with these options sees through the motion
+    tracker, and so takes its settings as the options "noise" and "dropout" (see
+    `tracker_settings`; `tutelage sweep --noise/--dropout`); None: it takes none.
     """
 
     name: str
@@ -63,10 +69,35 @@ class Scenario:
     summary: Callable[[dict[str, Any]], str]
     options: dict[str, Option] = field(default_factory=dict)
     check: Callable[[dict[str, Any]], None] | None = None
+    tracker: Callable[[dict[str, Any]], bool] | None = None
 
 
 SENSORS = {"tracker": "the motion tracker", "camera": "the head camera"}
 """How the robot can see objects and the tutor, and what each is."""
+
+
+def tracker_settings(options: dict[str, Any]) -> TrackerSettings:
+    """The motion tracker's settings for a run's `options`: the defaults, with "noise" and "dropout" if given.
+
+    "noise" is the standard deviation [m] of each position coordinate; "dropout" the
+    share (0 <= share < 1) of the tracker's readings in which a marker is missing: a
+    marker is lost for the tracker's `dropout_duration` d (0.5 s), with probability
+    p = share / (share + d f (1 - share)) at each reading (f readings per second, the
+    `rate`), so that d f lost readings follow (1 - p) / p seen ones on average.
+    """
+    from dataclasses import replace
+
+    from tutelage.perception.motion_tracker import TrackerSettings
+
+    settings = TrackerSettings()
+    if "noise" in options:
+        settings = replace(settings, position_noise=float(options["noise"]))
+    share = float(options.get("dropout", 0.0))
+    if not 0.0 <= share < 1.0:
+        raise ValueError(f"dropout must be a share 0 <= share < 1, got {share}")
+    lost = settings.dropout_duration * settings.rate
+    per_reading = share / (share + lost * (1.0 - share))
+    return replace(settings, dropout_rate=per_reading * settings.rate)
 
 
 def _run_stacking(options: dict[str, Any], observers: Sequence[Observer], echo: Echo) -> dict[str, Any]:
@@ -79,7 +110,8 @@ def _run_stacking(options: dict[str, Any], observers: Sequence[Observer], echo: 
 
     space = None if options["task-space"] == "select" else options["task-space"]
     return run_learned_stacking(options["hands"], options["seed"], objects=options["objects"], task_space=space,
-                                sensor=options["sensor"], echo=echo, observers=observers)
+                                sensor=options["sensor"], tracker=tracker_settings(options), echo=echo,
+                                observers=observers)
 
 
 def _check_stacking(options: dict[str, Any]) -> None:
@@ -114,7 +146,8 @@ def _run_attention(options: dict[str, Any], observers: Sequence[Observer], echo:
     from tutelage.architecture.attention_run import run_attention_scenario
 
     sensors = ("tracker", "camera") if options["sensor"] == "both" else (options["sensor"],)
-    return run_attention_scenario(options["seed"], sensors, echo=echo, observers=observers)
+    return run_attention_scenario(options["seed"], sensors, echo=echo, observers=observers,
+                                  tracker=tracker_settings(options))
 
 
 def _attention_summary(result: dict[str, Any]) -> str:
@@ -131,7 +164,8 @@ def _attention_summary(result: dict[str, Any]) -> str:
 def _run_script(options: dict[str, Any], observers: Sequence[Observer], echo: Echo) -> dict[str, Any]:
     from tutelage.architecture.script_run import run_script_file
 
-    return run_script_file(options["script"], options["sensor"], options["seed"], echo=echo, observers=observers)
+    return run_script_file(options["script"], options["sensor"], options["seed"], echo=echo, observers=observers,
+                           tracker=tracker_settings(options))
 
 
 def _check_script(options: dict[str, Any]) -> None:
@@ -176,6 +210,7 @@ SCENARIOS: dict[str, Scenario] = {
             ),
         },
         check=_check_stacking,
+        tracker=lambda options: not options.get("scripted") and options["sensor"] == "tracker",
     ),
     "attention": Scenario(
         "attention",
@@ -190,6 +225,7 @@ SCENARIOS: dict[str, Scenario] = {
                 live_choices=tuple(SENSORS),
             )
         },
+        tracker=lambda options: options["sensor"] in ("tracker", "both"),
     ),
 }
 
@@ -200,6 +236,7 @@ SCRIPT = Scenario(
     _script_summary,
     {"sensor": Option(dict(SENSORS), "tracker", "how the robot sees")},
     check=_check_script,
+    tracker=lambda options: options["sensor"] == "tracker",
 )
 """The scenario of a tutor script file; its options also hold "script", the file's path."""
 

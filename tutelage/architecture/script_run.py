@@ -27,6 +27,7 @@ from scipy.spatial.transform import Rotation
 from tutelage.architecture.session import Session
 from tutelage.description.robot import builtin_humanoid
 from tutelage.description.tutor import builtin_tutor
+from tutelage.perception.motion_tracker import TrackerSettings
 from tutelage.scenarios.tutor import TutorError
 from tutelage.scenarios.tutor_script import TutorScript, load_script
 
@@ -118,18 +119,21 @@ def run_script(
     observers: Sequence[Callable[[Session], None]] = (),
     behaviour: Behaviour | None = None,
     settle: float = SETTLE,
+    tracker: TrackerSettings = TrackerSettings(),
 ) -> dict[str, Any]:
     """Play `script` with the robot in a session seeing through `sensor`; returns the run's result.
 
     `behaviour` is what the robot does meanwhile (default: `Watching`); `observers` join
     the session's observers from its first control period on (e.g. a run recorder).
+    `tracker` sets the motion tracker's noise and dropouts (with `sensor` "tracker").
     The run ends `settle` seconds after the script's last step, or when the tutor cannot
     carry out a step (the result then says why, under "failure").
     """
     started = wallclock.perf_counter()
     behaviour = behaviour if behaviour is not None else Watching()
     session = Session(
-        builtin_humanoid(), script.scene, echo=echo, tutor=builtin_tutor(), gestures=script.steps, sensor=sensor, seed=seed
+        builtin_humanoid(), script.scene, echo=echo, tutor=builtin_tutor(), gestures=script.steps, sensor=sensor,
+        tracker=tracker, seed=seed,
     )
     progress = Progress(echo)
     session.observers.extend([progress, *observers])
@@ -172,9 +176,10 @@ def run_script_file(
     seed: int = 0,
     echo: Callable[[str], None] | None = print,
     observers: Sequence[Callable[[Session], None]] = (),
+    tracker: TrackerSettings = TrackerSettings(),
 ) -> dict[str, Any]:
     """Load the tutor script at `path` (its scene drawn with `seed`) and run it (see `run_script`)."""
-    return run_script(load_script(path, seed), sensor, seed, echo=echo, observers=observers)
+    return run_script(load_script(path, seed), sensor, seed, echo=echo, observers=observers, tracker=tracker)
 
 
 def pose_document(pose: np.ndarray) -> dict[str, list[float]]:
