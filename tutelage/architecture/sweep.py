@@ -128,8 +128,8 @@ def add_sweep_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--workers", type=workers_value, default=None,
                         help=f"processes of the local pool (default: the cores, here {os.cpu_count()})")
     parser.add_argument("--ray", metavar="ADDRESS", default=None,
-                        help="run on a Ray cluster instead (an address, or auto); needs tutelage[cluster] "
-                             "and tutelage installed on every node")
+                        help="run as Ray tasks instead: on the cluster at ADDRESS, the running one (auto), or "
+                             "one started here (local); needs tutelage[cluster], and tutelage on every node")
     parser.add_argument("--out", metavar="DIR", required=True,
                         help=f"folder of {RUNS_FILE}, {SUMMARY_FILE} and {PLOT_FILE}; a sweep started again "
                              "with it skips the runs already done")
@@ -186,7 +186,8 @@ def plan_sweep(args: argparse.Namespace) -> SweepPlan:
         raise run_cli.UsageError(f"{'/'.join(given)} {verb} the motion tracker; {title(scenario)} is swept without one: {reason}")
     unique = list({condition_key(c): c for c in conditions}.values())
     target = scenario.name if scenario.name in SCENARIOS else plan.options["script"]
-    return SweepPlan(target, scenario, tuple((label(c, unique, title(scenario)), c) for c in unique), tuple(args.seeds))
+    alone = Path(target).name
+    return SweepPlan(target, scenario, tuple((label(c, unique, alone), c) for c in unique), tuple(args.seeds))
 
 
 def label(condition: dict[str, Any], conditions: Sequence[dict[str, Any]], alone: str) -> str:
@@ -360,6 +361,11 @@ class Progress:
         )
 
 
+def count(number: int, noun: str) -> str:
+    """"1 run", "2 runs"."""
+    return f"{number} {noun}" + ("" if number == 1 else "s")
+
+
 def clock(seconds: float) -> str:
     """Seconds as h:mm:ss."""
     whole = round(seconds)
@@ -390,8 +396,8 @@ def execute(
         finished = {(condition_key(r["condition"]), r["seed"]): r for r in runs.records}
         finished = {key: record for key, record in finished.items() if key in wanted}
         todo = [(c, s) for c, s in planned if (condition_key(c), s) not in finished]
-        echo(f"sweep {plan.target}: {len(plan.conditions)} conditions x {len(plan.seeds)} seeds = "
-             f"{len(planned)} runs; {len(finished)} already in {runs.path}, {len(todo)} to run")
+        echo(f"sweep {plan.target}: {count(len(plan.conditions), 'condition')} x {count(len(plan.seeds), 'seed')} = "
+             f"{count(len(planned), 'run')}; {len(finished)} already in {runs.path}, {len(todo)} to run")
         successes = sum(bool(r["result"].get("success")) for r in finished.values())
         progress = Progress(len(planned), len(finished), successes, echo)
         futures = {submit(run, plan.target, {**condition, "seed": seed}): (condition, seed) for condition, seed in todo}
@@ -425,6 +431,7 @@ def sweep_command(args: argparse.Namespace) -> int:
     plan = plan_sweep(args)
     if args.ray is not None and args.workers is not None:
         raise run_cli.UsageError("--workers sizes the local pool: leave it out with --ray (Ray places the runs)")
+    submit = ray_submit(args.ray) if args.ray is not None else None
     out = Path(args.out)
     if out.exists() and not out.is_dir():
         raise run_cli.UsageError(f"--out {args.out}: is a file, not a folder")
@@ -434,8 +441,8 @@ def sweep_command(args: argparse.Namespace) -> int:
         raise run_cli.UsageError(f"--out {args.out}: cannot make the folder ({error.strerror or error})") from None
     run_cli.check_output(str(out / SUMMARY_FILE), "--out")
     try:
-        if args.ray is not None:
-            summary = execute(plan, out, ray_submit(args.ray))
+        if submit is not None:
+            summary = execute(plan, out, submit)
         else:
             workers = min(args.workers or os.cpu_count() or 1, max(1, len(plan.runs())))
             with local_pool(workers) as submit:
