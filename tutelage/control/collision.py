@@ -125,7 +125,6 @@ class CollisionAvoidance:
             geometry = to_coal(element.part.shape)
             self.shapes.append(_shape(element.name, element.name, None, "static", element.name, geometry, np.eye(4)))
         self._ignored: set[frozenset[str]] = set()
-        self._frame_ids_for: tuple[int, int] | None = None
         self._request = coal.DistanceRequest()
         self._result = coal.DistanceResult()
         self._pairs: list[tuple[Shape, Shape, coal.ComputeDistance]] = []
@@ -158,7 +157,6 @@ class CollisionAvoidance:
         ]
         frames = sorted({shape.frame for shape in self.shapes})
         self._frames = frames
-        self._frame_ids_for = None
         frame_index = {frame: k for k, frame in enumerate(frames)}
         index = {id(shape): k for k, shape in enumerate(self.shapes)}
         self._shape_frame = np.array([frame_index[shape.frame] for shape in self.shapes])
@@ -197,8 +195,7 @@ class CollisionAvoidance:
 
         Also leaves the world pose of every shape, shape (n, 4, 4), in `self.world_poses`.
         """
-        placements = tree.robot.data.oMf
-        frames = np.array([placements[i].homogeneous for i in self._frame_ids(tree)])
+        frames = np.array([tree.pose(frame) for frame in self._frames])
         world = np.matmul(frames[self._shape_frame], self._locals)
         self.world_poses = world
         center = world[:, :3, 3]
@@ -249,14 +246,6 @@ class CollisionAvoidance:
         return grad
 
     # -- internals -----------------------------------------------------------------------
-
-    def _frame_ids(self, tree: KinematicTree) -> list[int]:
-        """The Pinocchio frames of the shapes' carrying frames in `tree`, re-read when its layout changes."""
-        key = (id(tree), tree.layout)
-        if self._frame_ids_for != key:
-            self._ids = [tree.frame_id(frame) for frame in self._frames]
-            self._frame_ids_for = key
-        return self._ids
 
     def _robot_shapes(self) -> list[Shape]:
         """The robot's collision geometry from its model file, each with its arm and part."""

@@ -116,14 +116,15 @@ class KinematicTree:
     is mirrored by an operational frame of the robot's Pinocchio model, attached to the
     joint its chain hangs from (joint 0 for the world) at the chain's composed
     placement, so that Pinocchio computes the poses and Jacobians of robot links and
-    nodes alike in one pass. Structural changes re-flatten the affected chains.
+    nodes alike in one pass. A change of a node marks it and the nodes below it stale;
+    a stale node's frame is re-flattened when it is next read (`frame_id`, `pose`,
+    `jacobian`), so the many nodes nobody reads in a control period (most feature
+    points) cost nothing when their object moves.
 
     Call `update(q)` after the robot's configuration changes.
 
     Attributes:
         revision: counts changes to the nodes (added, removed, moved, re-parented).
-        layout: counts changes that may give a node another Pinocchio frame (added,
-            removed); whoever caches `frame_id`s re-reads them when it changes.
     """
 
     def __init__(self, robot: RobotKinematics) -> None:
@@ -131,10 +132,10 @@ class KinematicTree:
         self.nodes: dict[str, Node] = {}
         self.q = robot.description.rest_vector(robot.joint_names)
         self.revision = 0
-        self.layout = 0
         self._children: dict[str, list[str]] = {}
         self._spare_frames: list[int] = []
         self._pose_cache: dict[str, np.ndarray] = {WORLD: _IDENTITY}
+        self._stale: set[str] = set()  # nodes whose Pinocchio frame is out of date; with a node, all below it
         self._mirrored: tuple[int, int] | None = None
         self._copied: dict[str, int] = {}
         self.update(self.q)
@@ -158,10 +159,9 @@ class KinematicTree:
             self.robot.data = model.createData()
             self.update(self.q)
         self.revision += 1
-        self.layout += 1
         self.nodes[name] = Node(parent, np.array(local, dtype=float), frame_id, self.revision)
         self._children.setdefault(parent, []).append(name)
-        self._flatten(name)
+        self._stale.add(name)
 
     def remove(self, name: str) -> None:
         """Remove node `name` and every node below it."""
@@ -173,8 +173,8 @@ class KinematicTree:
         self._children.pop(name, None)
         self._spare_frames.append(node.frame_id)
         self._pose_cache.pop(name, None)
+        self._stale.discard(name)
         self.revision += 1
-        self.layout += 1
 
     def reparent(self, name: str, parent: str) -> None:
         """Make `parent` the parent of node `name`, keeping the node's world pose."""
@@ -255,9 +255,11 @@ class KinematicTree:
         self._pose_cache = {WORLD: _IDENTITY}
 
     def frame_id(self, name: str) -> int:
-        """The Pinocchio frame of a robot frame or node (not of WORLD)."""
+        """The Pinocchio frame of a robot frame or node (not of WORLD), brought up to date."""
         node = self.nodes.get(name)
         if node is not None:
+            if name in self._stale:
+                self._flatten(name)
             return node.frame_id
         if not self.robot.has_frame(name):
             raise KeyError(f"no frame {name!r} in the kinematic tree (robot links, objects, feature points)")
@@ -298,10 +300,21 @@ class KinematicTree:
         node.local = local
         self.revision += 1
         node.revision = self.revision
-        self._flatten(name)
+        self._mark_stale(name)
+
+    def _mark_stale(self, name: str) -> None:
+        """Mark node `name` and every node below it as out of date in Pinocchio."""
+        pending = [name]
+        while pending:
+            stale = pending.pop()
+            if stale in self._stale:
+                continue  # and so is everything below it
+            self._stale.add(stale)
+            self._pose_cache.pop(stale, None)
+            pending.extend(self._children.get(stale, ()))
 
     def _flatten(self, name: str) -> None:
-        """Mirror node `name` (and the nodes below it) as frames on the joint its chain hangs from."""
+        """Mirror stale node `name` as a frame on the joint its chain hangs from (its stale parents first)."""
         node = self.nodes[name]
         model = self.robot.model
         if node.parent == WORLD:
@@ -313,9 +326,7 @@ class KinematicTree:
         frame = model.frames[node.frame_id]
         frame.parentJoint, frame.parentFrame, frame.placement = joint, parent_frame, placement
         pin.updateFramePlacement(model, self.robot.data, node.frame_id)
-        self._pose_cache.pop(name, None)
-        for child in self._children.get(name, ()):
-            self._flatten(child)
+        self._stale.discard(name)
 
     def _node(self, name: str) -> Node:
         try:

@@ -81,13 +81,18 @@ class Attention:
 
     def border_weight(self, point: np.ndarray) -> float:
         """w_i of a world point (3,): 1 in the middle of the view, up to 1 + border_gain at and beyond its border."""
+        return float(self.border_weights(np.asarray(point, dtype=float)[None])[0])
+
+    def border_weights(self, points: np.ndarray) -> np.ndarray:
+        """`border_weight` of world points, shape (n, 3) -> (n,)."""
         camera = self.pom.pose(self.camera_frame)
-        local = camera[:3, :3].T @ (point - camera[:3, 3])
-        if local[2] <= 1e-6:
-            return 1.0 + self.settings.border_gain
-        angles = np.abs(np.arctan2(local[:2], local[2])) / self.half_fov
-        rise = (np.max(angles) - self.settings.border_start) / (1.0 - self.settings.border_start)
-        return 1.0 + self.settings.border_gain * min(1.0, max(0.0, rise))
+        local = (points - camera[:3, 3]) @ camera[:3, :3]
+        depth = np.maximum(local[:, 2], 1e-6)
+        angles = np.abs(np.arctan2(local[:, :2], depth[:, None])) / self.half_fov
+        rise = (angles.max(axis=1) - self.settings.border_start) / (1.0 - self.settings.border_start)
+        weights = 1.0 + self.settings.border_gain * np.clip(rise, 0.0, 1.0)
+        weights[local[:, 2] <= 1e-6] = 1.0 + self.settings.border_gain  # behind the camera: as far out as it gets
+        return weights
 
     def update(self) -> np.ndarray:
         """The gaze point now, world (3,); also kept in `gaze_point`, and what dominates it in `target`."""
@@ -95,21 +100,21 @@ class Attention:
         if self.waiting_for_tutor and self.pom.tutor is None:
             self.gaze_point, self.target = np.array(settings.tutor_default, dtype=float), "tutor (expected)"
             return self.gaze_point
-        points, weights, names = [], [], []
+        points, weights, names = [], [], []  # the points' weights before the border weight
         for name, value in self.saliency.values.items():
             if self.pom.confidence(name) > settings.confidence and value > 0.0:
-                point = self.pom.pose(name)[:3, 3] + [0.0, 0.0, 0.5 * self.pom.description(name).height]
-                points.append(point)
-                weights.append(value * self.border_weight(point))
+                points.append(self.pom.pose(name)[:3, 3] + [0.0, 0.0, 0.5 * self.pom.description(name).height])
+                weights.append(value)
                 names.append(name)
         if self.pom.tutor is not None:
             for side in ("left", "right"):
                 activity = min(1.0, self.saliency.hand_speed(side) / settings.hand_speed)
                 if activity > 0.0:
-                    point = self.pom.tutor.parts[f"{side}_hand"]
-                    points.append(point)
-                    weights.append(settings.hand_saliency * activity * self.border_weight(point))
+                    points.append(self.pom.tutor.parts[f"{side}_hand"])
+                    weights.append(settings.hand_saliency * activity)
                     names.append(f"tutor.{side}_hand")
+        if points:
+            weights = list(np.array(weights) * self.border_weights(np.array(points)))
         head_weight = settings.waiting_head_weight if self.waiting_for_tutor else settings.head_weight
         if self.pom.tutor is not None and head_weight > 0.0:
             points.append(self.pom.tutor.parts["head"])

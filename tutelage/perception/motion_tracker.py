@@ -14,6 +14,7 @@ from collections import deque
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.spatial.transform import Rotation
 
 from tutelage.memory.pom import PersistentObjectMemory
 from tutelage.scenarios.world import World
@@ -101,15 +102,17 @@ class MotionTracker:
     def _read(self, now: float) -> tuple[dict[str, np.ndarray], dict[str, np.ndarray]]:
         """One reading of every visible marker: object poses (4, 4) and tutor positions (3,)."""
         settings = self.settings
+        rotations, positions = self.world.object_poses(self.tracked)
+        inside = np.all((positions >= self._low) & (positions <= self._high), axis=1)
+        seen = [k for k, name in enumerate(self.tracked) if self._visible(name, now) and inside[k]]
         objects = {}
-        for name in self.tracked:
-            pose = self.world.object_pose(name)
-            if not self._visible(name, now) or np.any(pose.position < self._low) or np.any(pose.position > self._high):
-                continue
-            noisy = pose.matrix()
-            noisy[:3, 3] += self.rng.normal(0.0, settings.position_noise, 3)
-            noisy[:3, :3] = _small_rotation(self.rng.normal(0.0, settings.angle_noise, 3)) @ noisy[:3, :3]
-            objects[name] = noisy
+        if seen:
+            noise = self.rng.normal(0.0, 1.0, (len(seen), 2, 3)) * np.array([[settings.position_noise], [settings.angle_noise]])
+            poses = np.zeros((len(seen), 4, 4))
+            poses[:, :3, :3] = Rotation.from_rotvec(noise[:, 1]).as_matrix() @ rotations[seen]
+            poses[:, :3, 3] = positions[seen] + noise[:, 0]
+            poses[:, 3, 3] = 1.0
+            objects = {self.tracked[k]: pose for k, pose in zip(seen, poses)}
         tutor = {}
         if self.world.tutor is not None:
             for part, site in TUTOR_MARKERS.items():
@@ -126,13 +129,3 @@ class MotionTracker:
             self._lost_until[marker] = now + settings.dropout_duration
             return False
         return True
-
-
-def _small_rotation(rotation_vector: np.ndarray) -> np.ndarray:
-    """The rotation (3, 3) of a rotation vector (3,) [rad], by Rodrigues' formula."""
-    angle = float(np.linalg.norm(rotation_vector))
-    if angle < 1e-12:
-        return np.eye(3)
-    x, y, z = rotation_vector / angle
-    k = np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
-    return np.eye(3) + np.sin(angle) * k + (1.0 - np.cos(angle)) * (k @ k)

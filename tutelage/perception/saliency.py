@@ -150,6 +150,8 @@ class Saliency:
 
     def _pointing(self, name: str, position: np.ndarray, arms, dt: float, time: float) -> float:
         """Saliency gained from a pointing arm whose ray passes near the object (seen or not)."""
+        if not arms:
+            return 0.0
         settings = self.settings
         centre = position + [0.0, 0.0, 0.5 * self.pom.description(name).height]
         gain = 0.0

@@ -12,6 +12,7 @@ the success checks do.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -233,6 +234,11 @@ class World:
         """World pose of an object's frame (bottom centre, z up)."""
         body = self._body_id(name)
         return Pose(self.data.xmat[body].reshape(3, 3).copy(), self.data.xpos[body].copy())
+
+    def object_poses(self, names: Sequence[str]) -> tuple[np.ndarray, np.ndarray]:
+        """World rotations, shape (n, 3, 3), and positions, shape (n, 3), of objects' frames, in the order of `names`."""
+        bodies = [self._body_id(name) for name in names]
+        return self.data.xmat[bodies].reshape(-1, 3, 3), self.data.xpos[bodies]
 
     def object_velocity(self, name: str) -> np.ndarray:
         """Linear and angular velocity of an object in the world frame, shape (6,)."""
