@@ -142,6 +142,7 @@ class InteractiveSession:
         self._lost: set[str] = set()
         self.chart: SessionChart = session_chart(procedural, self)
         self.recorder = ConfigurationRecorder(self.chart, lambda: self.session.world.time)
+        self.session.active_states = self.recorder.entries[-1]["active"]
 
     # -- the loop ------------------------------------------------------------------------
 
@@ -166,6 +167,7 @@ class InteractiveSession:
         self.session.tick()
         for event in self._perceived():
             self.chart.dispatch(event)
+        self.session.active_states = self.recorder.entries[-1]["active"]
 
     def _tick_primitives(self) -> None:
         self.ctx.time = self.session.world.time

@@ -159,6 +159,8 @@ class Session:
         self.echo = echo
         self.wall_time = 0.0
         self.observers: list[Callable[[Session], None]] = []
+        self.active_states: list[str] | None = None
+        """The active configuration of the state chart driving this session (state ids, root to leaf), if one does."""
         self._printed = 0
 
     @property

@@ -14,7 +14,8 @@ read when present (`getattr`), so the recorder works with any session:
 - `session.perception.objects.last_frame`: the head camera's latest processed frame
   (`tutelage.perception.head_camera.CameraFrame`: `time` [s], `rgb` (H, W, 3) uint8,
   `detections` with `label`, `bbox` (u, v, width, height) and `centroid` (u, v) px);
-- `session.active_states`: the state chart's active states [names].
+- `session.active_states`: the active configuration of the state chart driving the
+  session (state ids, root to leaf), None when no chart drives it.
 
 The tutor enters as the POM's tree nodes "tutor.*" (head, hands, shoulders, as the
 tutor model writes them), recorded like every other node.
