@@ -3,42 +3,34 @@
 A skill is learned from synthetic stacking demonstrations in a forced task space: the
 paper's `L1.bottom@L2.top` or its mirror `L2.top@L1.bottom`, the two that selection
 returns. The robot's memory is a Persistent Object Memory of the built-in humanoid
-with two cylinders observed on the table; the left hand reaches, grasps and lifts
-one of them with the scripted primitives (the servos follow the commanded angles
-exactly, the encoders report them back each period), as the one-handed sequence does
-before its skill slot. The roles L1 and L2 are bound on the memory, never named in the
+with two cylinders observed on the table, on perfect servos (a `KinematicRobot`); the
+left hand reaches, grasps and lifts one of them with the scripted primitives, as the
+one-handed sequence does before its skill slot. The roles L1 and L2 are bound on the memory, never named in the
 primitive.
 """
 
 from __future__ import annotations
 
 import functools
-from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
 import pytest
 
-from tutelage.control.controller import TaskController
 from tutelage.description.objects import cylinder
 from tutelage.description.robot import builtin_humanoid
-from tutelage.kinematics.configuration import Configuration
-from tutelage.kinematics.ik import NullSpaceIK
-from tutelage.kinematics.limits import standard_limits
-from tutelage.kinematics.tasks import Position
 from tutelage.learning.skill import LearnedSkill
 from tutelage.learning.skill_learning import learn_skill
 from tutelage.learning.synthetic import stacking_demonstrations
-from tutelage.memory.pom import PersistentObjectMemory, feature_frame
+from tutelage.memory.pom import feature_frame
 from tutelage.scenarios.scene import GREEN, RED, Table
 from tutelage.sequencing.learned import LearnedMovement
-from tutelage.sequencing.primitive import Primitive, RobotContext, Sequence, Status
+from tutelage.sequencing.kinematic import KinematicRobot
+from tutelage.sequencing.primitive import Sequence, Status
 from tutelage.sequencing.scripted import Grasp, Lift, ReachPreGrasp
 
 ROBOT = builtin_humanoid()
-DT = 0.01  # the session's control period [s]
 TABLE = Table().height
-GRASP_REACH = 0.01  # [m] a closing hand takes hold of an object whose grasp point is this near its grasp frame
 OBJECTS = {
     "red": cylinder("red", radius=0.028, height=0.08, rgba=RED),
     "green": cylinder("green", radius=0.032, height=0.10, rgba=GREEN),
@@ -47,68 +39,14 @@ PLACES = {"red": (0.42, 0.20), "green": (0.44, -0.14)}  # table points each hand
 SPACES = ["L1.bottom@L2.top", "L2.top@L1.bottom"]
 
 
-def upright(x: float, y: float) -> np.ndarray:
-    """An upright object's frame (its bottom centre) on the table at (x, y), shape (4, 4)."""
-    pose = np.eye(4)
-    pose[:3, 3] = [x, y, TABLE]
-    return pose
-
-
-class Hands:
-    """Kinematic hands: closing takes hold of the object in memory whose grasp point is within GRASP_REACH."""
-
-    def __init__(self, pom: PersistentObjectMemory) -> None:
-        self.pom = pom
-        self.held: dict[str, str | None] = {"left": None, "right": None}
-
-    def close(self, side: str) -> None:
-        hand = ROBOT.hand(side)
-        grasp = self.pom.pose(hand.grasp_frame)[:3, 3]
-
-        def gap(name: str) -> float:
-            pose, description = self.pom.pose(name), OBJECTS[name]
-            axis_point = pose[:3, :3] @ [0.0, 0.0, description.grasp.height] + pose[:3, 3]
-            return abs(np.linalg.norm(grasp - axis_point) - description.grasp.radius - hand.palm_clearance)
-
-        self.held[side] = next((name for name in self.pom.objects if gap(name) < GRASP_REACH), None)
-
-    def open(self, side: str) -> None:
-        self.held[side] = None
-
-    def holding(self, side: str) -> str | None:
-        return self.held[side]
-
-
-class Rig:
-    """The robot's memory, controller and context, with red and green observed upright at `PLACES`."""
+class Rig(KinematicRobot):
+    """The robot on perfect servos, with red and green observed upright at `PLACES`."""
 
     def __init__(self) -> None:
-        self.pom = PersistentObjectMemory(ROBOT, known_objects=OBJECTS)
+        poses = {name: np.eye(4) for name in PLACES}
         for name, (x, y) in PLACES.items():
-            self.pom.observe(name, upright(x, y), 0.0)
-        commanded = Configuration.mirroring(self.pom.tree)
-        ik = NullSpaceIK(DT, standard_limits(commanded.tree.robot, ROBOT.max_joint_speed))
-        self.controller = TaskController(ik, commanded, memory=self.pom.tree)
-        self.ctx = RobotContext(self.pom, self.controller, None, Hands(self.pom))
-
-    def run(self, primitive: Primitive, max_time: float, each: Callable[[], None] = lambda: None) -> Status:
-        """Start `primitive` and tick it with the control loop until it ends or `max_time` [s] more have passed.
-
-        `each` is called after every control period. The loop stops at the tick that
-        ends the primitive, so the commanded configuration is the one it ended in.
-        """
-        primitive.start(self.ctx)
-        end = self.ctx.time + max_time
-        while (status := primitive.tick(self.ctx)) is Status.RUNNING and self.ctx.time < end:
-            self.step()
-            each()
-        return status
-
-    def step(self) -> None:
-        """One control period: the IK moves the commanded angles, the servos reach them, the encoders report."""
-        self.controller.step()
-        self.ctx.time += DT
-        self.pom.set_joint_positions(self.controller.q, self.ctx.time)
+            poses[name][:3, 3] = [x, y, TABLE]
+        super().__init__(ROBOT, OBJECTS, poses)
 
     def pick_up(self, obj: str) -> None:
         """Reach, grasp and lift `obj` with the left hand, as the one-handed sequence does before its skill."""
@@ -116,10 +54,6 @@ class Rig:
         status = self.run(pick, max_time=20.0)
         assert status is Status.DONE, pick.failure
         assert self.pom.holder(obj) == "left"
-
-    def relative(self, point: str, frame: str) -> np.ndarray:
-        """Position (3,) of frame `point` in frame `frame`, at the controller's commanded configuration."""
-        return Position(point, relative_to=frame).value(self.controller.configuration.tree)
 
 
 @functools.cache
@@ -244,7 +178,7 @@ def test_the_roles_come_from_the_linked_objects(green_on_red):
     assert green_on_red.status is Status.DONE, green_on_red.movement.failure
     assert green_on_red.movement.objects == {"L1": "green", "L2": "red"}
     assert green_on_red.rig.pom.holder("green") == "left"
-    np.testing.assert_allclose(green_on_red.rig.pom.pose("red"), upright(*PLACES["red"]), atol=1e-12)
+    np.testing.assert_allclose(green_on_red.rig.pom.pose("red"), green_on_red.rig.truth["red"], atol=1e-12)
 
 
 def test_bound_the_other_way_round_it_ends_at_the_gmr_means_end(green_on_red, skill):
