@@ -203,7 +203,8 @@ def label(condition: dict[str, Any], conditions: Sequence[dict[str, Any]], alone
 def run_one(target: str, options: dict[str, Any]) -> dict[str, Any]:
     """Run the scenario `target` names (as `scenario_for` reads it) with `options` ("seed" and its own), quietly.
 
-    Returns its result without the progress "log", checked to be strict JSON. A run that
+    Returns its result, checked to be strict JSON, with the progress "log" only if it
+    failed (where it says why; a successful run's log only makes the file long). A run that
     raises is a failed run: {"success": False, "failure": "<Type>: <first line>", "seed", "wall_time_s"}.
     The same function runs in a worker process of the local pool and as a Ray task.
     """
@@ -211,7 +212,8 @@ def run_one(target: str, options: dict[str, Any]) -> dict[str, Any]:
     try:
         scenario, _ = scenario_for(target)
         result = scenario.run(options, [], None)
-        result.pop("log", None)
+        if result.get("success"):
+            result.pop("log", None)
         json.dumps(result, allow_nan=False)
         return result
     except Exception as error:  # a run that raises is a failed run, not a failed sweep
