@@ -10,12 +10,21 @@ Tracking is time-indexed: at time t of the movement the target is the GMR mean m
 weighted per axis by the GMR's spread, W_t ~ Sigma_t^-1 (eq. 10, its diagonal): where
 the demonstrations agreed the robot follows tightly, where they varied it may deviate.
 The robot does not start where the tutor did (it has just lifted the object), so the
-start offset x(0) - mu(0) is faded out as the spread shrinks towards its final value:
+start offset x(0) - mu(0) is faded out, axis by axis, as that axis's spread shrinks
+towards its final value:
 
-    x*(t) = mu(t) + s(t) (x(0) - mu(0)),   s(t) = (sigma(t) - sigma(T)) / (sigma(0) - sigma(T)),
+    x*_i(t) = mu_i(t) + s_i(t)^p_i d_i,   d_i = x_i(0) - mu_i(0),
+    s_i(t) = (sigma_i(t) - sigma_i(T)) / (sigma_i(0) - sigma_i(T)),   p_i = max(1, |d_i| / (sigma_i(0) - sigma_i(T))),
 
-made non-increasing, so the consistent end of the movement is reproduced exactly. The
-time base is stretched where the mean would move faster than the robot's task speed.
+with s made non-increasing, so the consistent end of the movement is reproduced
+exactly. Per axis, because the demonstrations agree on different axes at different
+times: in a stacking they agree on the horizontal position once the object is over the
+other one, long before they agree on its height, so the horizontal offset must be gone
+before the descent. The power p_i > 1 when the robot starts farther out than the
+demonstrations varied: a robot starting 2.5 spreads away would otherwise still be 2.5
+times the remaining spread off when the demonstrations put the object down. (An axis
+whose spread does not shrink fades linearly in time.) The time base is stretched where
+the mean would move faster than the robot's task speed.
 """
 
 from __future__ import annotations
@@ -82,11 +91,15 @@ class LearnedMovement(Primitive):
         """The target x*(t) (Q, 3) and weights (Q, 3) on the skill's time base, stretched to be reachable."""
         skill = self.skill
         series = skill.reproduce()
-        spread = np.sqrt(np.einsum("tii->t", series.covariances))
-        fade = (spread - spread[-1]) / max(spread[0] - spread[-1], 1e-9)
-        fade = np.minimum.accumulate(np.clip(fade, 0.0, 1.0))
-        self.targets = series.means + fade[:, None] * (x0 - series.means[0])
-        axis_spread = np.sqrt(np.einsum("tii->ti", series.covariances))
+        axis_spread = np.sqrt(np.einsum("tii->ti", series.covariances))  # (Q, 3)
+        shrinks = axis_spread[0] - axis_spread[-1]
+        by_spread = (axis_spread - axis_spread[-1]) / np.where(shrinks > 1e-9, shrinks, 1.0)
+        by_time = np.linspace(1.0, 0.0, len(axis_spread))[:, None]
+        fade = np.where(shrinks > 1e-9, by_spread, by_time)
+        fade = np.minimum.accumulate(np.clip(fade, 0.0, 1.0), axis=0)
+        offset = x0 - series.means[0]
+        power = np.maximum(1.0, np.abs(offset) / np.where(shrinks > 1e-9, shrinks, np.inf))
+        self.targets = series.means + fade**power * offset
         self.weights = np.clip(axis_spread.min() / axis_spread, self.min_weight, 1.0)
         step = np.diff(self.targets, axis=0)
         speed = np.linalg.norm(step, axis=1) / (skill.duration / (skill.time_steps - 1))
