@@ -3,8 +3,8 @@
 The attention run with the head camera gives real saliency, linked objects, gaze
 point, the tutor in the POM and the camera's processed frames
 (`session.perception.objects.last_frame`, a `HeadCamera`'s `CameraFrame`), which the
-recorder samples. No session has a state chart yet (`session.active_states`): its
-panel gets its test with the chart.
+recorder samples. Neither run is driven by a state chart; the chart's panel is tested
+on the recorded interactive session of `tests/conftest.py`.
 """
 
 from dataclasses import dataclass

@@ -1,5 +1,6 @@
 """The viewer in-process (no browser): what the scene and the panels show at chosen times, the port it serves."""
 
+import re
 import socket
 
 import numpy as np
@@ -101,3 +102,20 @@ def test_a_taken_port_is_reported():
             assert viewer.url == f"http://127.0.0.1:{viewer.port}"
         finally:
             viewer.stop()
+
+
+@pytest.mark.slow
+def test_the_state_chart_panel_shows_the_sessions_configuration_as_it_changes(viewer_of, reproduced_one_handed):
+    interactive, recorder = reproduced_one_handed
+    record = recorder.record
+    viewer = viewer_of(record)
+    panels = {p.title: p for p in viewer.panels.panels}
+    entered = {tuple(entry["active"]): entry["t"] for entry in interactive.recorder.entries}
+    skill = next(active for active in entered if "one_handed_skill" in active)
+    sample = _show(viewer, entered[skill] + 0.2)
+    assert "State chart" in _folders(viewer)
+    lines = re.sub("<[^>]+>", "", panels["State chart"]._content).split("\n")
+    assert lines == sample.state["states"] and "one_handed_skill" in lines, "the active states, root to leaf"
+    assert lines[0] == "reproduce"
+    _show(viewer, record.duration)
+    assert "one_handed_done" in re.sub("<[^>]+>", "", panels["State chart"]._content).split("\n")

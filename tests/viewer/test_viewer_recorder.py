@@ -20,7 +20,7 @@ def test_recorded_at_twenty_hertz_with_the_pom_frames(stacking_record):
     assert record.header["objects"]["red"]["feature_points"]["top"] == [0.0, 0.0, 0.08]
     assert set(record.states[0]["attention"]["saliency"]) == {"red", "green"}, "the session's saliency"
     assert not record.camera and not record.header["postures"] and not record.header["parents"], "no tutor, no camera"
-    assert "states" not in record.states[0], "no state chart yet"
+    assert "states" not in record.states[0], "the scripted run has no state chart"
 
 
 def test_body_schema_gaze_and_log_follow_the_run(stacking_record):
@@ -46,7 +46,7 @@ def test_the_mind_parts_are_recorded_when_present(mind_record):
     np.testing.assert_allclose(mind_record.sample(-1).position("gaze.point"), last["attention"]["gaze_point"], atol=1e-6)
     assert set(mind_record.header["parents"]) == {f"tutor.{p}" for p in ("head", "left_hand", "right_hand",
                                                                         "left_shoulder", "right_shoulder")}
-    assert all("states" not in state for state in mind_record.states), "no session has a state chart yet"
+    assert all("states" not in state for state in mind_record.states), "the attention run has no state chart"
 
 
 JPEG_MEAN_ERROR = 3.0
