@@ -23,7 +23,7 @@ other one, long before they agree on its height, so the horizontal offset must b
 before the descent. The power p_i > 1 when the robot starts farther out than the
 demonstrations varied: a robot starting 2.5 spreads away would otherwise still be 2.5
 times the remaining spread off when the demonstrations put the object down. (An axis
-whose spread does not shrink fades linearly in time.) The time base is stretched where
+whose spread hardly shrinks fades linearly in time; p is at most `MAX_POWER`.) The time base is stretched where
 the mean would move faster than the robot's task speed.
 """
 
@@ -38,6 +38,10 @@ from tutelage.memory.pom import feature_frame
 from tutelage.sequencing.primitive import Primitive, RobotContext, Status
 
 UPRIGHT = np.zeros(1)
+SPREAD_FLOOR = 0.002
+"""[m] an axis whose spread shrinks by less than this over the movement fades linearly in time."""
+MAX_POWER = 4.0
+"""The largest power of the fade (a robot starting four or more spreads out)."""
 
 
 class LearnedMovement(Primitive):
@@ -93,12 +97,13 @@ class LearnedMovement(Primitive):
         series = skill.reproduce()
         axis_spread = np.sqrt(np.einsum("tii->ti", series.covariances))  # (Q, 3)
         shrinks = axis_spread[0] - axis_spread[-1]
-        by_spread = (axis_spread - axis_spread[-1]) / np.where(shrinks > 1e-9, shrinks, 1.0)
+        narrows = shrinks > SPREAD_FLOOR
+        by_spread = (axis_spread - axis_spread[-1]) / np.where(narrows, shrinks, 1.0)
         by_time = np.linspace(1.0, 0.0, len(axis_spread))[:, None]
-        fade = np.where(shrinks > 1e-9, by_spread, by_time)
+        fade = np.where(narrows, by_spread, by_time)
         fade = np.minimum.accumulate(np.clip(fade, 0.0, 1.0), axis=0)
         offset = x0 - series.means[0]
-        power = np.maximum(1.0, np.abs(offset) / np.where(shrinks > 1e-9, shrinks, np.inf))
+        power = np.clip(np.abs(offset) / np.where(narrows, shrinks, np.inf), 1.0, MAX_POWER)
         self.targets = series.means + fade**power * offset
         self.weights = np.clip(axis_spread.min() / axis_spread, self.min_weight, 1.0)
         step = np.diff(self.targets, axis=0)

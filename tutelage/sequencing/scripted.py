@@ -101,12 +101,17 @@ class ReachPreGrasp(AttractorPrimitive):
 class Grasp(AttractorPrimitive):
     """Move the hand onto its grasp target, close it and, if it holds the object, attach it.
 
-    The hand closes only after the servos have had `settle_time` to settle; the
-    simulated hand takes hold only within its grasp tolerance, so a bad reach fails
-    here, honestly.
+    The commanded arm converges before the real one: the hand closes once the servos
+    have had `settle_time` and the grasp frame, as the encoders put it, is within
+    `reach_tolerance` of its target (or `settle_timeout` has passed). The simulated
+    hand takes hold only within its grasp tolerance, so a bad reach fails here,
+    honestly.
     """
 
     settle_time = 0.3
+    settle_timeout = 2.0
+    reach_tolerance = 0.004
+    """[m] how near its target the sensed grasp frame must be for the hand to close."""
 
     def __init__(self, side: str, obj: str) -> None:
         super().__init__()
@@ -130,7 +135,7 @@ class Grasp(AttractorPrimitive):
     def tick(self, ctx: RobotContext) -> Status:
         if self._close_at is None:
             return super().tick(ctx)
-        if ctx.time < self._close_at:
+        if ctx.time < self._close_at or (not self._hand_there(ctx) and ctx.time < self._close_at + self.settle_timeout):
             return Status.RUNNING
         ctx.hands.close(self.side)
         held = ctx.hands.holding(self.side)
@@ -141,6 +146,12 @@ class Grasp(AttractorPrimitive):
         if ctx.collision is not None:
             ctx.collision.refresh()
         return super().finish(ctx)
+
+    def _hand_there(self, ctx: RobotContext) -> bool:
+        """Whether the grasp frame, where the sensed joint angles put it, is at its target on the object."""
+        grasp_frame = ctx.pom.robot.description.hand(self.side).grasp_frame
+        gap = ctx.pom.pose(grasp_frame)[:3, 3] - ctx.pom.pose(grasp_target_frame(self.obj, self.side))[:3, 3]
+        return float(np.linalg.norm(gap)) < self.reach_tolerance
 
 
 class CarryTo(AttractorPrimitive):
