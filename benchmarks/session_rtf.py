@@ -10,6 +10,10 @@ seed and prints, per seed and over all:
   (`OnlineSegmenter.push`, every control period) and in learning
   (`SkillLearner.remember`, after each remembered demonstration), also shown apart.
 
+- physics_only_real_time_factor: the same scene (robot, tutor, objects) stepped by
+  MuJoCo alone, the same substeps per control period, nothing else: the limit;
+  ratio_to_physics is real_time_factor over it.
+
 The two methods are timed by wrapping them on their classes here, for this process
 only; the product code carries no hook. Goals (issue 9): real_time_factor >= 10,
 learn_s < 0.5. Prints, asserts nothing; the session need not succeed to be timed.
@@ -27,8 +31,12 @@ from typing import Any
 
 os.environ.setdefault("MUJOCO_GL", "egl")
 
-from tutelage.architecture.learned_stacking import run_learned_stacking  # noqa: E402
+from tutelage.architecture.learned_stacking import STACKING_SCRIPT, run_learned_stacking  # noqa: E402
+from tutelage.description.robot import builtin_humanoid  # noqa: E402
+from tutelage.description.tutor import builtin_tutor  # noqa: E402
 from tutelage.learning.online_segmentation import OnlineSegmenter  # noqa: E402
+from tutelage.scenarios.tutor_script import load_script  # noqa: E402
+from tutelage.scenarios.world import World  # noqa: E402
 from tutelage.sequencing.learner import SkillLearner  # noqa: E402
 
 
@@ -61,6 +69,15 @@ class Timer:
         self.seconds, self.calls = 0.0, 0
 
 
+def physics_only_rtf(seed: int, periods: int = 2000) -> float:
+    """Simulated seconds per wall second of the lesson's scene stepped by MuJoCo alone (servos holding still)."""
+    world = World(builtin_humanoid(), load_script(STACKING_SCRIPT, seed).scene, tutor=builtin_tutor())
+    began = time.perf_counter()
+    for _ in range(periods):
+        world.step()
+    return world.time / (time.perf_counter() - began)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seeds", type=int, nargs="+", default=[0])
@@ -88,7 +105,10 @@ def main() -> None:
     finally:
         for timer in timers:
             timer.uninstall()
+    physics = physics_only_rtf(args.seeds[0])
     print(f"real_time_factor: {sim / wall:.2f}")
+    print(f"physics_only_real_time_factor: {physics:.2f}")
+    print(f"ratio_to_physics: {sim / wall / physics:.3f}")
     print(f"learn_s: {learn / len(args.seeds):.3f}  (mean per session)")
 
 

@@ -19,12 +19,12 @@ from tutelage.memory.procedural import ProceduralMemory
 from tutelage.scenarios.tutor_script import load_script
 from tutelage.viewer.recorder import RunRecorder
 
-NEW_OBJECTS = {"blocks": ("cyan", "white"), "candle": ("candle", "holder")}
+NEW_OBJECTS = {"blocks": ("cyan", "magenta"), "candle": ("candle", "holder")}
 """The objects the instruction names, top then bottom, by object set."""
 
 
 def instructed_session(hands: str, objects: str = "blocks", seed: int = 0) -> InteractiveSession:
-    """The teaching scene with only the final instruction played: cyan onto white, or the candle into its holder."""
+    """The teaching scene with only the final instruction played: cyan onto magenta, or the candle into its holder."""
     taught = load_script(STACKING_SCRIPT, seed)
     scene = with_candle(taught.scene, seed) if objects == "candle" else taught.scene
     return InteractiveSession(builtin_humanoid(), scene, builtin_tutor(), instruction(*NEW_OBJECTS[objects], hands),
@@ -54,7 +54,7 @@ def reproduced():
 
 @pytest.fixture(scope="session")
 def reproduced_one_handed() -> tuple[InteractiveSession, RunRecorder]:
-    """Cyan onto white, one-handed, with a skill in the mirror space L2.top@L1.bottom; recorded at 20 Hz for the viewer."""
+    """Cyan onto magenta, one-handed, with a skill in the mirror space L2.top@L1.bottom; recorded at 20 Hz for the viewer."""
     interactive = instructed_session("one")
     recorder = RunRecorder("stacking", {"hands": "one", "seed": 0})
     interactive.session.observers.append(recorder)

@@ -37,7 +37,7 @@ def test_asked_before_anything_was_learned_the_robot_says_so_and_keeps_observing
 @pytest.mark.slow
 def test_a_skill_in_the_mirror_space_stacks_new_objects_one_handed(reproduced_one_handed):
     interactive, _ = reproduced_one_handed
-    _assert_stacked_by_the_sequence(interactive, "one", "cyan", "white")
+    _assert_stacked_by_the_sequence(interactive, "one", "cyan", "magenta")
 
 
 @pytest.mark.slow
@@ -67,4 +67,4 @@ def test_the_tutor_teaches_the_stacking_and_the_robot_stacks_objects_it_never_sa
     assert len(result["metric_after_each"]) == 5
     assert result["requests"] and "only 1 demonstration" in result["requests"][0]["reason"]
     assert result["chart"][0]["active"][:2] == ["observing", "watching"]
-    assert result["roles"] == {"L1": "cyan", "L2": "white"}
+    assert result["roles"] == {"L1": "cyan", "L2": "magenta"}

@@ -33,8 +33,8 @@ from tutelage.scenarios.tutor import TutorError
 from tutelage.scenarios.tutor_script import SHIPPED_SCRIPTS, load_script
 
 STACKING_SCRIPT = SHIPPED_SCRIPTS / "stacking.toml"
-NEW_OBJECTS = ("cyan", "white")
-"""The script's two objects no demonstration uses: cyan is put on white."""
+NEW_OBJECTS = ("cyan", "magenta")
+"""The script's two objects no demonstration uses: cyan is put on magenta."""
 OBJECT_SETS = ("blocks", "candle")
 INSTRUCTIONS = {"one": "left", "both": "both"}
 SEQUENCES = {"one": "one_handed", "both": "bimanual"}
@@ -78,11 +78,37 @@ def run_learned_stacking(
     taught = load_script(script, seed)
     scene = with_candle(taught.scene, seed) if objects == "candle" else taught.scene
     top, bottom = ("candle", "holder") if objects == "candle" else NEW_OBJECTS
-    asked = instruction(top, bottom, hands)
+    result = run_taught_stacking(
+        scene, list(taught.steps) + instruction(top, bottom, hands), seed, asked=(hands, top, bottom),
+        task_space=task_space, sensor=sensor, tracker=tracker, echo=echo, observers=observers, started=started,
+    )
+    return {"scenario": "stacking", "hands": hands, "objects": objects, **result}
+
+
+def run_taught_stacking(
+    scene: SceneDescription,
+    gestures: list[g.Gesture],
+    seed: int,
+    asked: tuple[str, str, str] | None = None,
+    task_space: str | None = None,
+    sensor: str = "tracker",
+    tracker: TrackerSettings = TrackerSettings(),
+    echo: Callable[[str], None] | None = print,
+    observers: Sequence[Callable[[Session], None]] = (),
+    started: float | None = None,
+) -> dict[str, Any]:
+    """The interactive session with the stacking's sequences on any tutor's `gestures` in `scene`.
+
+    The gestures teach, and end with an instruction (objects made salient, a hand
+    raised). `asked` is (hands, top, bottom) when the instruction is known (the shipped
+    lesson): success then needs that sequence, on those objects. Without it, the robot
+    is judged on what it made of the gestures: the sequence it ran must be done, and
+    the simulator must see L1 (as the robot bound it) resting on L2.
+    """
+    started = wallclock.perf_counter() if started is None else started
     interactive = InteractiveSession(
-        builtin_humanoid(), scene, builtin_tutor(), list(taught.steps) + asked,
-        ProceduralMemory.shipped("stacking"), "stacking", task_space=task_space, sensor=sensor, tracker=tracker, seed=seed,
-        echo=echo,
+        builtin_humanoid(), scene, builtin_tutor(), gestures, ProceduralMemory.shipped("stacking"), "stacking",
+        task_space=task_space, sensor=sensor, tracker=tracker, seed=seed, echo=echo,
     )
     session = interactive.session
     session.observers.extend(observers)
@@ -93,9 +119,15 @@ def run_learned_stacking(
     except TutorError as error:  # the scripted tutor could not play a step: the run says so, the robot is not to blame
         outcome, tutor_failure = None, f"the tutor could not go on: {error}"
     roles = interactive.roles
-    measured = check_stacking(session.world, top, bottom)
-    done = outcome == f"{SEQUENCES[hands]}_done"
-    right_objects = roles == {"L1": top, "L2": bottom}
+    if asked is not None:
+        hands, top, bottom = asked
+        sequences, expected = [SEQUENCES[hands]], {"L1": top, "L2": bottom}
+    else:
+        sequences, expected = list(SEQUENCES.values()), None
+        top, bottom = roles.get("L1"), roles.get("L2")
+    measured = check_stacking(session.world, top, bottom) if top and bottom else None
+    done = outcome in [f"{sequence}_done" for sequence in sequences]
+    right_objects = expected is None or roles == expected
     wall = wallclock.perf_counter() - started
     if tutor_failure is not None:
         failure = tutor_failure
@@ -108,19 +140,37 @@ def run_learned_stacking(
     else:
         failure = None
     return {
-        "scenario": "stacking",
-        "hands": hands,
-        "objects": objects,
         "sensor": sensor,
         "task_space_forced": task_space,
         "seed": seed,
         **interactive.summary(),
-        "success": bool(done and right_objects and measured.success),
+        "success": failure is None,
         "failure": failure,
-        "measured": measured.as_dict(),
+        "measured": None if measured is None else measured.as_dict(),
         "sim_time_s": round(session.world.time, 4),
         "wall_time_s": round(wall, 3),
         "real_time_factor": round(session.world.time / wall, 2),
         "placements": {n: [p.x, p.y, p.yaw] for n, p in scene.placements.items()},
         "log": session.ctx.log,
     }
+
+
+def run_script_stacking(
+    script: str | Path,
+    seed: int,
+    sensor: str = "tracker",
+    tracker: TrackerSettings = TrackerSettings(),
+    echo: Callable[[str], None] | None = print,
+    observers: Sequence[Callable[[Session], None]] = (),
+) -> dict[str, Any]:
+    """A user's tutor script teaches the stacking and asks for it; the robot learns it and stacks.
+
+    `tutelage run FILE.toml --learn stacking`: the same session as the shipped lesson,
+    on the script's scene and steps, which end with the instruction. Success is judged
+    on the objects the robot linked (see `run_taught_stacking`).
+    """
+    started = wallclock.perf_counter()
+    taught = load_script(script, seed)
+    result = run_taught_stacking(taught.scene, list(taught.steps), seed, sensor=sensor, tracker=tracker, echo=echo,
+                                 observers=observers, started=started)
+    return {"scenario": "script", "script": str(script), "learn": "stacking", **result}

@@ -10,6 +10,7 @@ scenario of `SCENARIOS`, or a tutor script `FILE.toml` (the `SCRIPT` scenario).
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
+from pathlib import Path
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
@@ -162,6 +163,11 @@ def _attention_summary(result: dict[str, Any]) -> str:
 
 
 def _run_script(options: dict[str, Any], observers: Sequence[Observer], echo: Echo) -> dict[str, Any]:
+    if options["learn"] == "stacking":
+        from tutelage.architecture.learned_stacking import run_script_stacking
+
+        return run_script_stacking(options["script"], options["seed"], options["sensor"], tracker_settings(options),
+                                   echo=echo, observers=observers)
     from tutelage.architecture.script_run import run_script_file
 
     return run_script_file(options["script"], options["sensor"], options["seed"], echo=echo, observers=observers,
@@ -175,9 +181,25 @@ def _check_script(options: dict[str, Any]) -> None:
 
 
 def _script_summary(result: dict[str, Any]) -> str:
+    if result.get("learn") == "stacking":
+        return _learned_script_summary(result)
     from tutelage.architecture.script_run import script_summary
 
     return script_summary(result)
+
+
+def _learned_script_summary(result: dict[str, Any]) -> str:
+    verdict = "SUCCESS" if result["success"] else "FAILURE"
+    roles = result["roles"]
+    what = f"{roles['L1']} onto {roles['L2']}" if roles else "no objects linked"
+    measured = result["measured"]
+    error = "" if measured is None else (
+        f": horizontal error {measured['horizontal_error'] * 100:.2f} cm, tilt {measured['tilt_deg']:.1f} deg")
+    return (
+        f"{verdict}: stacking learned from {Path(result['script']).name} (in {result['selected_space']}; {what}, "
+        f"{result['outcome']}, seed {result['seed']}){error}, sim {result['sim_time_s']:.1f} s"
+        + (f" ({result['failure']})" if result["failure"] else "")
+    )
 
 
 SCENARIOS: dict[str, Scenario] = {
@@ -190,7 +212,7 @@ SCENARIOS: dict[str, Scenario] = {
         {
             "hands": Option({"one": "one-handed", "both": "bimanual"}, "one", "how the robot stacks"),
             "objects": Option(
-                {"blocks": "cyan onto white", "candle": "a candle into a holder whose top is not above its centre"},
+                {"blocks": "cyan onto magenta", "candle": "a candle into a holder whose top is not above its centre"},
                 "blocks",
                 "what the robot stacks after learning",
             ),
@@ -231,10 +253,18 @@ SCENARIOS: dict[str, Scenario] = {
 
 SCRIPT = Scenario(
     "script",
-    "a tutor script (README: Teaching with a scripted tutor; pour_demo.toml is shipped) played while the robot watches",
+    "a tutor script (README: Teaching with a scripted tutor; pour_demo.toml is shipped) played while the robot "
+    "watches, or learns the stacking from it (--learn stacking)",
     _run_script,
     _script_summary,
-    {"sensor": Option(dict(SENSORS), "tracker", "how the robot sees")},
+    {
+        "sensor": Option(dict(SENSORS), "tracker", "how the robot sees"),
+        "learn": Option(
+            {"none": "the robot watches", "stacking": "the robot learns the stacking from the script and stacks when asked"},
+            "none",
+            "what the robot does while the tutor plays the script",
+        ),
+    },
     check=_check_script,
     tracker=lambda options: options["sensor"] == "tracker",
 )

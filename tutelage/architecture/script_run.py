@@ -5,8 +5,9 @@
 `tutelage run FILE.toml` plays the script (format: tutelage.scenarios.tutor_script)
 against the robot. What the robot does meanwhile is its `Behaviour`, called before
 every control period: here it watches (`Watching`: it looks at the tutor, and at what
-the tutor handles), while it senses, attends and recognises the tutor's postures. The interactive learning session is another behaviour on the same
-run: a state chart that learns from the script's demonstrations.
+the tutor handles), while it senses, attends and recognises the tutor's postures.
+`tutelage run FILE.toml --learn stacking` runs the interactive learning session on the
+script instead (`learned_stacking.run_script_stacking`).
 
 The result holds what the robot perceived as it happened (posture events and
 linked-object changes with their times, saliency cues), each object's final pose in
