@@ -118,4 +118,5 @@ def test_the_state_chart_panel_shows_the_sessions_configuration_as_it_changes(vi
     assert lines == sample.state["states"] and "one_handed_skill" in lines, "the active states, root to leaf"
     assert lines[0] == "reproduce"
     _show(viewer, record.duration)
-    assert "one_handed_done" in re.sub("<[^>]+>", "", panels["State chart"]._content).split("\n")
+    assert re.sub("<[^>]+>", "", panels["State chart"]._content).split("\n") == ["observing", "watching"], \
+        "done, the chart watches again"
