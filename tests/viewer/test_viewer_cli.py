@@ -54,7 +54,7 @@ def test_view_replay_serves_on_the_next_port_and_stops_on_ctrl_c(tmp_path, stack
             assert "<html" in page.lower()
             time.sleep(0.5)
             process.send_signal(signal.SIGINT)
-            assert process.wait(timeout=20) == 0
+            assert process.wait(timeout=60) == 0  # a bound for a loaded machine, not a timing test
         finally:
             if process.poll() is None:
                 process.kill()
