@@ -141,8 +141,8 @@ class InteractiveSession:
         self._linked: dict[str, str | None] = {}
         self._lost: set[str] = set()
         self.chart: SessionChart = session_chart(procedural, self)
-        self.recorder = ConfigurationRecorder(self.chart, lambda: self.session.world.time)
-        self.session.active_states = self.recorder.entries[-1]["active"]
+        self.recorder = ConfigurationRecorder(self.chart, lambda: self.session.world.time,
+                                              on_change=lambda active: setattr(self.session, "active_states", active))
 
     # -- the loop ------------------------------------------------------------------------
 
@@ -167,7 +167,6 @@ class InteractiveSession:
         self.session.tick()
         for event in self._perceived():
             self.chart.dispatch(event)
-        self.session.active_states = self.recorder.entries[-1]["active"]
 
     def _tick_primitives(self) -> None:
         self.ctx.time = self.session.world.time

@@ -433,12 +433,14 @@ class ConfigurationRecorder:
 
     It listens to the chart, so transient configurations within one event (such as
     `learn`, left at once by an eventless transition) are recorded too. clock: the
-    session time [s].
+    session time [s]; on_change, if given, is called with each new configuration.
     """
 
-    def __init__(self, chart: SessionChart, clock: Callable[[], float]) -> None:
+    def __init__(
+        self, chart: SessionChart, clock: Callable[[], float], on_change: Callable[[list[str]], None] | None = None
+    ) -> None:
         self.entries: list[dict[str, Any]] = []
-        self._chart, self._clock = chart, clock
+        self._chart, self._clock, self._on_change = chart, clock, on_change
         self._record()
         chart.add_listener(self)
 
@@ -449,3 +451,5 @@ class ConfigurationRecorder:
         active = active_configuration(self._chart)
         if not self.entries or self.entries[-1]["active"] != active:
             self.entries.append({"t": float(self._clock()), "active": active})
+            if self._on_change is not None:
+                self._on_change(active)
