@@ -13,7 +13,7 @@ import pytest
 from tutelage.description.robot import builtin_humanoid
 from tutelage.kinematics.configuration import Configuration
 from tutelage.kinematics.ik import Goal, NullSpaceIK
-from tutelage.kinematics.tasks import Gaze, GazeKey, Inclination, Orientation, Polar, Position, Posture
+from tutelage.kinematics.tasks import Gaze, GazeKey, Inclination, Orientation, Polar, Position, Posture, Tilt
 from tutelage.kinematics.tree import WORLD, KinematicTree, RobotKinematics
 
 
@@ -64,6 +64,8 @@ TASKS = {
     "position components xz": lambda t: Position("cup", relative_to="saucer", components="xz"),
     "inclination both moving": lambda t: Inclination("cup", (0, 0, 1), "saucer", (0, 1, 0)),
     "inclination against world z": lambda t: Inclination("saucer", (0, 0, 1)),
+    "tilt both moving": lambda t: Tilt("cup", (0, 0, 1), relative_to="saucer"),
+    "tilt against world z": lambda t: Tilt("saucer", (1, 0, 0)),
     "polar both moving": lambda t: Polar("cup", (1, 0, 0), relative_to="saucer"),
     "orientation 3d both moving": lambda t: Orientation("cup", relative_to="saucer"),
     "orientation in world": lambda t: Orientation("l_hand"),

@@ -11,67 +11,30 @@ primitive.
 
 from __future__ import annotations
 
-import functools
 from dataclasses import dataclass
 
 import numpy as np
 import pytest
 
-from tutelage.description.objects import cylinder
-from tutelage.description.robot import builtin_humanoid
 from tutelage.learning.skill import LearnedSkill
-from tutelage.learning.skill_learning import learn_skill
-from tutelage.learning.synthetic import stacking_demonstrations
 from tutelage.memory.pom import feature_frame
-from tutelage.scenarios.scene import GREEN, RED, Table
 from tutelage.sequencing.learned import LearnedMovement
 from tutelage.sequencing.kinematic import KinematicRobot
-from tutelage.sequencing.primitive import Sequence, Status
-from tutelage.sequencing.scripted import Grasp, Lift, ReachPreGrasp
+from tutelage.sequencing.primitive import Status
 
-ROBOT = builtin_humanoid()
-TABLE = Table().height
-OBJECTS = {
-    "red": cylinder("red", radius=0.028, height=0.08, rgba=RED),
-    "green": cylinder("green", radius=0.032, height=0.10, rgba=GREEN),
-}
-PLACES = {"red": (0.42, 0.20), "green": (0.44, -0.14)}  # table points each hand reaches (the stacking regions)
 SPACES = ["L1.bottom@L2.top", "L2.top@L1.bottom"]
 
 
-class Rig(KinematicRobot):
-    """The robot on perfect servos, with red and green observed upright at `PLACES`."""
-
-    def __init__(self) -> None:
-        poses = {name: np.eye(4) for name in PLACES}
-        for name, (x, y) in PLACES.items():
-            poses[name][:3, 3] = [x, y, TABLE]
-        super().__init__(ROBOT, OBJECTS, poses)
-
-    def pick_up(self, obj: str) -> None:
-        """Reach, grasp and lift `obj` with the left hand, as the one-handed sequence does before its skill."""
-        pick = Sequence(f"pick up {obj}", [ReachPreGrasp("left", obj), Grasp("left", obj), Lift(obj)])
-        status = self.run(pick, max_time=20.0)
-        assert status is Status.DONE, pick.failure
-        assert self.pom.holder(obj) == "left"
-
-
-@functools.cache
-def skill_in(space: str) -> LearnedSkill:
-    """A stacking skill learned from five synthetic demonstrations, forced into `space`."""
-    return learn_skill(stacking_demonstrations(5, np.random.default_rng(0)), name="stacking", task_space=space)
-
-
 @pytest.fixture(scope="module", params=SPACES)
-def skill(request) -> LearnedSkill:
-    return skill_in(request.param)
+def skill(request, stacking_skill) -> LearnedSkill:
+    return stacking_skill(request.param)
 
 
 @dataclass
 class Stacking:
     """A learned movement run to its end on `linked` objects, and what was seen on the way."""
 
-    rig: Rig
+    rig: KinematicRobot
     movement: LearnedMovement
     status: Status
     linked: dict[str, str]
@@ -86,9 +49,8 @@ class Stacking:
         return self.rig.relative(point, frame)
 
 
-def stack(skill: LearnedSkill, held: str, base: str) -> Stacking:
+def stack(rig: KinematicRobot, skill: LearnedSkill, held: str, base: str) -> Stacking:
     """`held` picked up with the left hand and bound as L1, `base` on the table as L2, the skill run to its end."""
-    rig = Rig()
     rig.pick_up(held)
     rig.pom.bind({"L1": held, "L2": base})
     movement = LearnedMovement(skill)
@@ -106,14 +68,14 @@ def stack(skill: LearnedSkill, held: str, base: str) -> Stacking:
 
 
 @pytest.fixture(scope="module")
-def red_on_green(skill) -> Stacking:
-    return stack(skill, held="red", base="green")
+def red_on_green(make_rig, skill) -> Stacking:
+    return stack(make_rig(), skill, held="red", base="green")
 
 
 @pytest.fixture(scope="module")
-def green_on_red(skill) -> Stacking:
+def green_on_red(make_rig, skill) -> Stacking:
     """The same skill with the roles bound the other way round: green in the hand is L1, red on the table L2."""
-    return stack(skill, held="green", base="red")
+    return stack(make_rig(), skill, held="green", base="red")
 
 
 def test_the_learned_movement_reaches_done(red_on_green):
@@ -187,10 +149,10 @@ def test_bound_the_other_way_round_it_ends_at_the_gmr_means_end(green_on_red, sk
 
 
 @pytest.mark.parametrize("linked, missing", [({"L1": "red"}, "L2"), ({"L2": "green"}, "L1"), ({}, "L1, L2")])
-def test_a_missing_linked_object_fails_with_a_reason(linked, missing):
-    rig = Rig()
+def test_a_missing_linked_object_fails_with_a_reason(make_rig, stacking_skill, linked, missing):
+    rig = make_rig()
     rig.pom.bind(linked)
-    movement = LearnedMovement(skill_in(SPACES[0]))
+    movement = LearnedMovement(stacking_skill(SPACES[0]))
     assert rig.run(movement, max_time=1.0) is Status.FAILED
     assert movement.failure == f"{movement.name}: no object is linked as {missing}"
     assert rig.controller.active == {}

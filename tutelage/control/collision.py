@@ -235,15 +235,21 @@ class CollisionAvoidance:
 
     def gradient(self, configuration: Configuration) -> np.ndarray:
         """dH/dq, shape (nv,), of the avoidance cost at the configuration; sets `closest`."""
+        return self.value_and_gradient(configuration)[1]
+
+    def value_and_gradient(self, configuration: Configuration) -> tuple[float, np.ndarray]:
+        """H and dH/dq, shape (nv,), of the avoidance cost at the configuration; sets `closest`."""
         tree = configuration.tree
-        grad = np.zeros(tree.robot.nv)
+        value, grad = 0.0, np.zeros(tree.robot.nv)
         closest = np.inf
         for p in self.proximities(tree):
             closest = min(closest, p.distance)
+            depth = (self.activation - p.distance) / self.activation
+            value += 0.5 * depth * (self.activation - p.distance)
             jacobian = tree.point_jacobian(p.a.frame, p.point_a) - tree.point_jacobian(p.b.frame, p.point_b)
-            grad -= (self.activation - p.distance) / self.activation * (p.normal @ jacobian)
+            grad -= depth * (p.normal @ jacobian)
         self.closest = closest
-        return grad
+        return value, grad
 
     # -- internals -----------------------------------------------------------------------
 

@@ -79,11 +79,25 @@ class JointLimit:
         return cls(robot.lower, robot.upper, border, gain)
 
     def gradient(self, configuration: Configuration) -> np.ndarray:
-        """dH/dq, shape (nv,)."""
-        q = configuration.q
-        below = np.minimum(q - self.lower_border, 0.0)
-        above = np.maximum(q - self.upper_border, 0.0)
-        return (below + above) / self.span**2
+        """dH/dq, shape (nv,), at the configuration."""
+        return self.slope(configuration.q)
+
+    def value(self, q: np.ndarray) -> float:
+        """H at joint angles q, shape (nv,)."""
+        return 0.5 * float(np.sum((self._past_border(q) / self.span) ** 2))
+
+    def slope(self, q: np.ndarray) -> np.ndarray:
+        """dH/dq at joint angles q, shape (nv,)."""
+        return self._past_border(q) / self.span**2
+
+    def curvature(self, q: np.ndarray) -> np.ndarray:
+        """The diagonal of d2H/dq2 at joint angles q, shape (nv,) (H has no cross terms)."""
+        inside = (q > self.lower_border) & (q < self.upper_border)
+        return np.where(inside, 0.0, 1.0 / self.span**2)
+
+    def _past_border(self, q: np.ndarray) -> np.ndarray:
+        """How far each joint is into its border zone [rad], signed (negative at the lower end), shape (nv,)."""
+        return np.minimum(q - self.lower_border, 0.0) + np.maximum(q - self.upper_border, 0.0)
 
     def bound(self, q: np.ndarray, dq: np.ndarray, dt: float) -> np.ndarray:
         """dq clipped so that q + dq lies within the limits."""

@@ -68,6 +68,15 @@ class InclinationKey(TaskKey):
 
 
 @dataclass(frozen=True)
+class TiltKey(TaskKey):
+    """A `Tilt`: its frame and unit axis, and the reference frame."""
+
+    frame: str
+    axis: tuple[float, float, float]
+    relative_to: str
+
+
+@dataclass(frozen=True)
 class PolarKey(TaskKey):
     """A `Polar` direction: its frame and unit axis, and the reference frame."""
 
@@ -228,6 +237,34 @@ class Inclination(Task):
             return value, np.zeros((1, tree.robot.nv))
         dw = _relative_angular(tree, self.frame, self.relative_to)
         return value, -((n / sin) @ dw)[None, :]
+
+
+class Tilt(Task):
+    """2-D: how far an axis of `frame` leans, as its x and y components in `relative_to`'s frame.
+
+    x = S R_ref^T a, with a the unit axis in world coordinates and S the selection of x
+    and y; (0, 0) is upright (or upside down). J = -S R_ref^T [a]x (J_Ra - J_Rref). Unlike
+    `Inclination`, whose angle is a cone at 0, it is smooth everywhere, so that a
+    movement holding an object upright is a differentiable function of its targets
+    (`tutelage.control.rollout`).
+    """
+
+    def __init__(self, frame: str, axis: tuple[float, float, float] = (0, 0, 1), relative_to: str = WORLD) -> None:
+        self.frame, self.relative_to = frame, relative_to
+        self.axis = _unit(axis)
+        self.dim = 2
+        self.periodic = np.zeros(2, dtype=bool)
+        self.name = f"tilt({frame}~{relative_to})"
+        self.key = TiltKey(frame, _axis_key(self.axis), relative_to)
+
+    def frames(self) -> tuple[str, ...]:
+        return (self.frame, self.relative_to)
+
+    def evaluate(self, tree: KinematicTree) -> tuple[np.ndarray, np.ndarray]:
+        a = tree.pose(self.frame)[:3, :3] @ self.axis
+        to_ref = tree.pose(self.relative_to)[:3, :3].T
+        dw = _relative_angular(tree, self.frame, self.relative_to)
+        return (to_ref @ a)[:2], -(to_ref @ skew(a))[:2] @ dw
 
 
 class Polar(Task):

@@ -25,13 +25,22 @@ demonstrations varied: a robot starting 2.5 spreads away would otherwise still b
 times the remaining spread off when the demonstrations put the object down. (An axis
 whose spread hardly shrinks fades linearly in time; p is at most `MAX_POWER`.) The time base is stretched where
 the mean would move faster than the robot's task speed.
+
+With an `optimisation` (Sect. 5.2), this target only starts the optimisation: the
+movement becomes K attractor vectors at knot times over the duration, optimised by
+R-Prop on a kinematic rollout against imitation (eq. 10), joint limits, collisions and
+smoothness (`tutelage.sequencing.movement_planning`), and the controller's attractor
+follows the vectors, interpolated, instead.
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 
-from tutelage.kinematics.tasks import Inclination, Position
+from tutelage.control.movement_optimisation import OptimisedMovement
+from tutelage.kinematics.tasks import Inclination, Position, Task, Tilt
 from tutelage.learning.skill import LearnedSkill
 from tutelage.learning.task_space_pool import TaskSpace
 from tutelage.memory.pom import feature_frame
@@ -42,6 +51,12 @@ SPREAD_FLOOR = 0.002
 """[m] an axis whose spread shrinks by less than this over the movement fades linearly in time."""
 MAX_POWER = 4.0
 """The largest power of the fade (a robot starting four or more spreads out)."""
+OMEGA = 10.0
+"""[1/s] the natural frequency of the task's attractor (it settles in about half a second)."""
+
+
+Optimiser = Callable[["LearnedMovement", RobotContext], OptimisedMovement]
+"""Optimises a prepared movement's attractor vectors from the context's state."""
 
 
 class LearnedMovement(Primitive):
@@ -53,6 +68,8 @@ class LearnedMovement(Primitive):
         tolerance: [m] of the final relative position.
         min_weight: the smallest per-axis weight (the loosest phase), in (0, 1].
         timeout: [s] after the (stretched) duration to reach the final position.
+        optimisation: if given, optimises the movement's attractor vectors when it starts
+            (e.g. a `MovementOptimisation`); without, the planned target is tracked as it is.
     """
 
     def __init__(
@@ -62,34 +79,52 @@ class LearnedMovement(Primitive):
         tolerance: float = 0.004,
         min_weight: float = 0.1,
         timeout: float = 4.0,
+        optimisation: Optimiser | None = None,
     ) -> None:
         self.skill = skill
         self.space = TaskSpace.parse(skill.task_space)
         self.max_speed, self.tolerance, self.min_weight, self.timeout = max_speed, tolerance, min_weight, timeout
+        self.optimisation = optimisation
+        self.optimised: OptimisedMovement | None = None
         self.name = f"learned {skill.name} in {skill.task_space}"
         self.objects: dict[str, str] = {}
         self.task: Position | None = None
-        self._keep: list[tuple[object, np.ndarray, float]] = []
+        self.keep: list[tuple[Task, np.ndarray, float]] = []
         self._start = 0.0
 
-    def start(self, ctx: RobotContext) -> None:
+    def prepare(self, ctx: RobotContext) -> bool:
+        """Bind the roles to the objects linked now, and plan the target from where the robot is.
+
+        Returns False (with `failure` set) when a role has no object.
+        """
         linked = ctx.pom.linked
         missing = [role for role in (self.space.point_object, self.space.frame_object) if linked.get(role) is None]
         if missing:
             self.task = None
             self.failure = f"{self.name}: no object is linked as {', '.join(missing)}"
-            return
+            return False
         self.objects = {role: linked[role] for role in (self.space.point_object, self.space.frame_object)}
         point = feature_frame(self.objects[self.space.point_object], self.space.point_feature)
         frame = feature_frame(self.objects[self.space.frame_object], self.space.frame_feature)
         self.task = Position(point, relative_to=frame)
         self._plan(self.task.value(ctx.pom.tree))
-        self._keep = self._keep_upright(ctx)
+        self.keep = self._keep_upright(ctx)
+        return True
+
+    def start(self, ctx: RobotContext) -> None:
+        if not self.prepare(ctx):
+            return
         self._start = ctx.time
         if ctx.collision is not None:
             ctx.collision.ignore(*self.objects.values())
         ctx.say(f"{self.name}: {self.space.point_object} = {self.objects[self.space.point_object]}, "
                 f"{self.space.frame_object} = {self.objects[self.space.frame_object]}, {self.duration:.1f} s")
+        if self.optimisation is not None:
+            self.optimised = self.optimisation(self, ctx)
+            before, after = self.optimised.before, self.optimised.after
+            ctx.say(f"{self.name}: optimised {len(self.optimised.knots)} attractors in {self.optimised.seconds:.1f} s, "
+                    + ", ".join(f"{term} {before[term]:.3g} -> {after[term]:.3g}" for term in before))
+        self._start = ctx.time
 
     def _plan(self, x0: np.ndarray) -> None:
         """The target x*(t) (Q, 3) and weights (Q, 3) on the skill's time base, stretched to be reachable."""
@@ -111,12 +146,16 @@ class LearnedMovement(Primitive):
         self.stretch = max(1.0, float(speed.max()) / self.max_speed)
         self.duration = skill.duration * self.stretch
 
-    def _keep_upright(self, ctx: RobotContext) -> list[tuple[object, np.ndarray, float]]:
-        """Both objects stay upright; an object held in the other hand also keeps its place (Fig. 8b)."""
-        keep: list[tuple[object, np.ndarray, float]] = []
+    def _keep_upright(self, ctx: RobotContext) -> list[tuple[Task, np.ndarray, float]]:
+        """Both objects stay upright; an object held in the other hand also keeps its place (Fig. 8b).
+
+        Optimised, upright is the smooth `Tilt` (the rollout must be differentiable),
+        else the `Inclination` angle.
+        """
+        keep: list[tuple[Task, np.ndarray, float]] = []
         for obj in self.objects.values():
             if ctx.pom.holder(obj) is not None:
-                keep.append((Inclination(obj), UPRIGHT, 1.0))
+                keep.append((Tilt(obj), np.zeros(2), 1.0) if self.optimisation else (Inclination(obj), UPRIGHT, 1.0))
         if all(ctx.pom.holder(obj) is not None for obj in self.objects.values()):
             frame_object = self.objects[self.space.frame_object]
             bottom = Position(feature_frame(frame_object, "bottom"))
@@ -124,11 +163,18 @@ class LearnedMovement(Primitive):
         return keep
 
     def target_at(self, t: float) -> tuple[np.ndarray, np.ndarray]:
-        """x*(t) (3,) and its per-axis weights (3,) at movement time t [s] (clamped to the end)."""
+        """x*(t) (3,) and its per-axis weights (3,) at movement time t [s] (clamped to the end).
+
+        Optimised, x*(t) is the attractor vectors interpolated between their knots.
+        """
         u = min(max(t / self.duration, 0.0), 1.0) * (len(self.targets) - 1)
         i = min(int(u), len(self.targets) - 2)
         a = u - i
-        return (1 - a) * self.targets[i] + a * self.targets[i + 1], (1 - a) * self.weights[i] + a * self.weights[i + 1]
+        weights = (1 - a) * self.weights[i] + a * self.weights[i + 1]
+        if self.optimised is not None:
+            knots, attractors = self.optimised.knots, self.optimised.attractors
+            return np.array([np.interp(t, knots, attractors[:, k]) for k in range(attractors.shape[1])]), weights
+        return (1 - a) * self.targets[i] + a * self.targets[i + 1], weights
 
     def tick(self, ctx: RobotContext) -> Status:
         if self.task is None:
@@ -136,9 +182,11 @@ class LearnedMovement(Primitive):
         t = ctx.time - self._start
         target, weights = self.target_at(t)
         controller = ctx.controller
-        controller.pursue(self.task, target, weight=weights, tolerance=self.tolerance, omega=10.0,
-                          max_speed=2.0 * self.max_speed)
-        for task, value, weight in self._keep:
+        # The optimised vectors were rolled out without the attractor's speed bound (the
+        # smoothness term keeps them moderate), so they run with a loose one.
+        max_speed = 2.0 * self.max_speed if self.optimised is None else 1.0
+        controller.pursue(self.task, target, weight=weights, tolerance=self.tolerance, omega=OMEGA, max_speed=max_speed)
+        for task, value, weight in self.keep:
             controller.pursue(task, value, weight=weight, tolerance=0.05, max_speed=0.8)
         if t < self.duration:
             return Status.RUNNING
@@ -155,4 +203,4 @@ class LearnedMovement(Primitive):
         """Drop the primitive's tasks (leaving its state, or done); the objects stay held."""
         if self.task is not None:
             # The two objects stay exempt from collision avoidance: they now touch, as they should.
-            ctx.controller.drop(self.task.key, *(task.key for task, _, _ in self._keep))
+            ctx.controller.drop(self.task.key, *(task.key for task, _, _ in self.keep))
