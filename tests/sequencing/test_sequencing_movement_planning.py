@@ -7,10 +7,15 @@ red's bottom on green's top (touching it: collision avoidance is not told to let
 them; also run brisk, in 1.2 s), and a wild one that drives red through green and then 45 cm to the right,
 beyond what the left arm reaches, so that the IK without clipping takes the joints
 far outside their limits.
+
+Planning ahead runs the one-handed sequence's steps before its skill (reach, grasp,
+lift) on a second rig, in this process or in the planner's worker, and optimises from
+the state they end in.
 """
 
 from __future__ import annotations
 
+from concurrent.futures import Future
 from dataclasses import dataclass
 
 import numpy as np
@@ -25,8 +30,19 @@ from tutelage.kinematics.ik import Goal
 from tutelage.kinematics.limits import JointLimit
 from tutelage.kinematics.tasks import Position
 from tutelage.sequencing.learned import OMEGA, LearnedMovement
-from tutelage.sequencing.movement_planning import MovementOptimisation
+from tutelage.memory.procedural import ProceduralMemory
+from tutelage.sequencing.movement_planning import (
+    PREDICTION_TOLERANCE,
+    MovementOptimisation,
+    MovementPlanner,
+    Plan,
+    PlannedAhead,
+    PlanRequest,
+    plan_ahead,
+    plan_request,
+)
 from tutelage.sequencing.primitive import Status
+from tutelage.sequencing.steps import scripted_primitive
 
 SPACE = "L1.bottom@L2.top"
 DT, STEPS = 0.02, 150
@@ -148,3 +164,79 @@ def test_the_optimised_learned_movement_stacks(make_rig, stacking_skill):
     assert np.linalg.norm(movement.task.value(rig.controller.configuration.tree) - end) < movement.tolerance
     speeds = np.abs(np.diff(np.array(q), axis=0)) / rig.dt
     assert speeds.max() < rig.description.max_joint_speed, "the joint-speed term kept it below the IK's bound"
+
+
+# -- planning ahead ----------------------------------------------------------------------
+
+
+@dataclass
+class Ahead:
+    """The one-handed sequence's steps before its skill run on a rig, and the plan made for it beforehand."""
+
+    rig: object
+    request: PlanRequest
+    plan: Plan
+    movement: LearnedMovement
+    status: Status
+
+
+def planned_ahead(make_rig, skill, shift_red: float = 0.0) -> Ahead:
+    """Plan from the rig before it reaches (with red `shift_red` m off in the request), then run the sequence's steps."""
+    rig = make_rig()
+    linked = {"L1": "red", "L2": "green"}
+    rig.pom.bind(linked)
+    steps = ProceduralMemory.shipped("stacking")["one_handed"].steps
+    homes = {obj: rig.pom.pose(obj)[:3, 3].copy() for obj in linked.values()}
+    table = float(rig.truth["green"][2, 3])
+    request = plan_request(rig.pom, rig.controller.q, linked, steps, homes, table, skill, QUICK, rig.dt)
+    if shift_red:
+        request.poses["red"][:3, 3] += [0.0, shift_red, 0.0]
+    plan = plan_ahead(request)
+    for step in request.steps:
+        assert rig.run(scripted_primitive(step, linked, homes, table), max_time=30.0) is Status.DONE
+    ready: Future = Future()
+    ready.set_result(plan)
+    movement = LearnedMovement(skill, optimisation=PlannedAhead(ready, QUICK))
+    return Ahead(rig, request, plan, movement, rig.run(movement, max_time=40.0))
+
+
+QUICK = MovementOptimisation(iterations=6)
+
+
+def test_planned_ahead_the_movement_starts_where_predicted_and_takes_the_plan(make_rig, stacking_skill):
+    """On perfect servos the prediction is exact: the plan's vectors run as they are, without optimising again."""
+    ahead = planned_ahead(make_rig, stacking_skill(SPACE))
+    assert ahead.status is Status.DONE, ahead.movement.failure
+    report = ahead.movement.optimisation.report
+    assert report["reoptimised"] is False and report["predicted_start_off_m"] < 1e-6
+    assert ahead.movement.optimised is ahead.plan.optimised
+    assert any("planned ahead in" in line for line in ahead.rig.ctx.log)
+
+
+def test_a_wrong_prediction_is_optimised_again_from_where_the_movement_starts(make_rig, stacking_skill):
+    """The memory had red 5 cm off when the plan was asked for: the movement optimises again, and says so."""
+    ahead = planned_ahead(make_rig, stacking_skill(SPACE), shift_red=0.05)
+    assert ahead.status is Status.DONE, ahead.movement.failure
+    report = ahead.movement.optimisation.report
+    assert report["reoptimised"] is True and report["predicted_start_off_m"] > PREDICTION_TOLERANCE
+    assert ahead.movement.optimised is not ahead.plan.optimised
+    assert any("optimising again from where it is" in line for line in ahead.rig.ctx.log)
+
+
+def test_the_worker_process_makes_the_same_plan(make_rig, stacking_skill):
+    """The request crosses to a spawned worker and back; the plan there is the plan here (deterministic)."""
+    rig = make_rig()
+    linked = {"L1": "red", "L2": "green"}
+    rig.pom.bind(linked)
+    steps = ProceduralMemory.shipped("stacking")["one_handed"].steps
+    homes = {obj: rig.pom.pose(obj)[:3, 3].copy() for obj in linked.values()}
+    request = plan_request(rig.pom, rig.controller.q, linked, steps, homes, float(rig.truth["green"][2, 3]),
+                           stacking_skill(SPACE), QUICK, rig.dt)
+    planner = MovementPlanner()
+    try:
+        remote = planner.submit(request).future.result(timeout=120)
+    finally:
+        planner.close()
+    local = plan_ahead(request)
+    np.testing.assert_array_equal(remote.optimised.attractors, local.optimised.attractors)
+    np.testing.assert_array_equal(remote.start, local.start)

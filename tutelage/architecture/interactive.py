@@ -28,7 +28,6 @@ from tutelage.architecture.session import GAZE_NODE, Session
 from tutelage.description.robot import RobotDescription
 from tutelage.description.shapes import Sphere
 from tutelage.description.tutor import TutorDescription
-from tutelage.kinematics.tree import WORLD
 from tutelage.learning.online_segmentation import OnlineSegmenter, SegmentEvent
 from tutelage.memory.procedural import FilledSequence, ProceduralMemory, SkillDoesNotFit, Step
 from tutelage.memory.skill_memory import SkillMemory
@@ -48,9 +47,17 @@ from tutelage.sequencing.events import (
     SegmentStarted,
 )
 from tutelage.sequencing.learned import LearnedMovement
+from tutelage.sequencing.movement_planning import (
+    MovementOptimisation,
+    MovementPlanner,
+    PlannedAhead,
+    PlanRequest,
+    plan_request,
+)
 from tutelage.sequencing.learner import LearningReport, NotADemonstration, SkillLearner, demonstration_from_memory
-from tutelage.sequencing.primitive import Parallel, Primitive, RobotContext, Status
-from tutelage.sequencing.scripted import Grasp, Lift, LookAt, ReachPreGrasp, Release, ReturnToRest, place_on_table
+from tutelage.sequencing.primitive import Primitive, RobotContext, Status
+from tutelage.sequencing.scripted import LookAt
+from tutelage.sequencing.steps import scripted_primitive
 
 TUTOR_HAND = Sphere(0.045)
 """The tutor's hand as segmentation sees it [m]: a sphere about the tracked hand centre."""
@@ -117,6 +124,7 @@ class InteractiveSession:
         tracker: TrackerSettings = TrackerSettings(),
         seed: int = 0,
         echo: Callable[[str], None] | None = print,
+        optimise: bool = False,
     ) -> None:
         self.session = Session(robot, scene, echo=echo, tutor=tutor, gestures=gestures, sensor=sensor,
                                tracker=tracker, seed=seed)
@@ -140,6 +148,8 @@ class InteractiveSession:
         self._segmented_until = -np.inf
         self._linked: dict[str, str | None] = {}
         self._lost: set[str] = set()
+        self.planner = MovementPlanner() if optimise else None
+        self.planned: PlannedAhead | None = None
         self.chart: SessionChart = session_chart(procedural, self)
         self.recorder = ConfigurationRecorder(self.chart, lambda: self.session.world.time,
                                               on_change=lambda active: setattr(self.session, "active_states", active))
@@ -336,28 +346,27 @@ class InteractiveSession:
         self.homes = {obj: self.session.pom.pose(obj)[:3, 3].copy() for obj in self.roles.values()}
         self.log(f"the {sequence.name.replace('_', '-')} sequence with {self.learner.skill.task_space}: "
                  + ", ".join(f"{role} = {obj}" for role, obj in self.roles.items()))
+        if self.planner is not None:
+            self.planned = self.planner.submit(self._plan_request())
+
+    def _plan_request(self) -> PlanRequest:
+        """What the planner needs to predict the skill's start and optimise it, from what the robot knows now."""
+        assert self.filled is not None
+        return plan_request(self.session.pom, self.ctx.controller.q, self.roles, self.filled.sequence.steps, self.homes,
+                            self.session.world.scene.table.height, self.filled.skill, MovementOptimisation(),
+                            self.ctx.controller.ik.dt)
+
+    def close(self) -> None:
+        """Stop the planner's worker process, if there is one."""
+        if self.planner is not None:
+            self.planner.close()
 
     def _step(self, step: Step | None) -> Primitive:
         assert step is not None
-        roles, table = self.roles, self.session.world.scene.table
-        if step.kind == "reach":
-            return _together(step.name, [ReachPreGrasp(side, roles[role]) for side, role in step.hands.items()])
-        if step.kind == "grasp":
-            return _together(step.name, [Grasp(side, roles[role]) for side, role in step.hands.items()])
-        if step.kind == "lift":
-            return _together(step.name, [Lift(roles[role], height) for role, height in step.heights.items()])
         if step.kind == "skill":
             assert self.filled is not None
-            return LearnedMovement(self.filled.skill)
-        if step.kind == "release":
-            return _together(step.name, [Release(side, onto=roles.get(what, WORLD) if what != "world" else WORLD)
-                                         for side, what in step.hands.items()])
-        if step.kind == "place":
-            return _together(step.name, [place_on_table(roles[role], tuple(self.homes[roles[role]][:2]), table.height)
-                                         for role in step.objects])
-        if step.kind == "return":
-            return ReturnToRest(tuple(step.sides))
-        raise ValueError(f"procedural memory step {step.name!r} has unknown kind {step.kind!r}")
+            return LearnedMovement(self.filled.skill, optimisation=self.planned)
+        return scripted_primitive(step, self.roles, self.homes, self.session.world.scene.table.height)
 
     # -- the result ----------------------------------------------------------------------
 
@@ -375,6 +384,8 @@ class InteractiveSession:
             "outcome": self.chart.outcome,
             "roles": self.roles,
             "configuration": active_configuration(self.chart),
+            "optimised": self.planner is not None,
+            "planning": None if self.planned is None else self.planned.report,
         }
 
 
@@ -392,8 +403,3 @@ class Gazing(Primitive):
 
     def tick(self, ctx) -> Status:
         return Status.DONE if ctx.time - self._since >= self.dwell else Status.RUNNING
-
-
-def _together(name: str, primitives: Sequence[Primitive]) -> Primitive:
-    """One primitive, or several side by side."""
-    return primitives[0] if len(primitives) == 1 else Parallel(name, list(primitives))

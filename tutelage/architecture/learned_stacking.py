@@ -74,8 +74,12 @@ def run_learned_stacking(
     script: str | Path = STACKING_SCRIPT,
     echo: Callable[[str], None] | None = print,
     observers: Sequence[Callable[[Session], None]] = (),
+    optimise: bool = False,
 ) -> dict[str, Any]:
-    """The whole interactive stacking session; returns its JSON-ready result."""
+    """The whole interactive stacking session; returns its JSON-ready result.
+
+    `optimise`: the learned movement's attractor vectors are optimised (planned ahead).
+    """
     if hands not in INSTRUCTIONS:
         raise ValueError(f"hands must be 'one' or 'both', got {hands!r}")
     if objects not in OBJECT_SETS:
@@ -87,6 +91,7 @@ def run_learned_stacking(
     result = run_taught_stacking(
         scene, list(taught.steps) + instruction(top, bottom, hands), seed, asked=(hands, top, bottom),
         task_space=task_space, sensor=sensor, tracker=tracker, echo=echo, observers=observers, started=started,
+        optimise=optimise,
     )
     return {"scenario": "stacking", "hands": hands, "objects": objects, **result}
 
@@ -102,6 +107,7 @@ def run_taught_stacking(
     echo: Callable[[str], None] | None = print,
     observers: Sequence[Callable[[Session], None]] = (),
     started: float | None = None,
+    optimise: bool = False,
 ) -> dict[str, Any]:
     """The interactive session with the stacking's sequences on any tutor's `gestures` in `scene`.
 
@@ -114,7 +120,7 @@ def run_taught_stacking(
     started = wallclock.perf_counter() if started is None else started
     interactive = InteractiveSession(
         builtin_humanoid(), scene, builtin_tutor(), gestures, ProceduralMemory.shipped("stacking"), "stacking",
-        task_space=task_space, sensor=sensor, tracker=tracker, seed=seed, echo=echo,
+        task_space=task_space, sensor=sensor, tracker=tracker, seed=seed, echo=echo, optimise=optimise,
     )
     session = interactive.session
     session.observers.extend(observers)
@@ -124,6 +130,8 @@ def run_taught_stacking(
         session.settle(1.0)
     except TutorError as error:  # the scripted tutor could not play a step: the run says so, the robot is not to blame
         outcome, tutor_failure = None, f"the tutor could not go on: {error}"
+    finally:
+        interactive.close()
     roles = interactive.roles
     if asked is not None:
         hands, top, bottom = asked

@@ -112,12 +112,12 @@ def _run_stacking(options: dict[str, Any], observers: Sequence[Observer], echo: 
     space = None if options["task-space"] == "select" else options["task-space"]
     return run_learned_stacking(options["hands"], options["seed"], objects=options["objects"], task_space=space,
                                 sensor=options["sensor"], tracker=tracker_settings(options), echo=echo,
-                                observers=observers)
+                                observers=observers, optimise=options["movement"] == "optimised")
 
 
 def _check_stacking(options: dict[str, Any]) -> None:
     scripted = options.get("scripted", False)
-    learned_only = {"objects": "blocks", "task-space": "select", "sensor": "tracker"}
+    learned_only = {"objects": "blocks", "task-space": "select", "sensor": "tracker", "movement": "tracked"}
     if scripted:
         given = [f"--{name} {options[name]}" for name, default in learned_only.items() if options[name] != default]
         if given:
@@ -222,6 +222,14 @@ SCENARIOS: dict[str, Scenario] = {
                 "the task space of the learned skill",
             ),
             "sensor": Option(dict(SENSORS), "tracker", "how the robot sees"),
+            "movement": Option(
+                {
+                    "tracked": "the GMR mean tracked, the start offset faded out",
+                    "optimised": "attractor vectors optimised by R-Prop (eq. 10), planned while the robot reaches and lifts",
+                },
+                "tracked",
+                "how the learned movement is made",
+            ),
             "tutor": Option(
                 {
                     "none": "no tutor",

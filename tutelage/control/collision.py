@@ -195,7 +195,7 @@ class CollisionAvoidance:
 
         Also leaves the world pose of every shape, shape (n, 4, 4), in `self.world_poses`.
         """
-        frames = np.array([tree.pose(frame) for frame in self._frames])
+        frames = tree.poses(self._frames)
         world = np.matmul(frames[self._shape_frame], self._locals)
         self.world_poses = world
         center = world[:, :3, 3]

@@ -36,6 +36,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.linalg.lapack import dposv
 
 from tutelage.kinematics.configuration import Configuration
 from tutelage.kinematics.ik import Goal
@@ -133,6 +134,7 @@ class AttractorRollout:
         damping: float = 1e-3,
     ) -> None:
         self.configuration, self.task, self.keep = configuration, task, list(keep)
+        self.keep_weights = [np.broadcast_to(np.asarray(g.weight, dtype=float), (g.task.dim,)) for g in self.keep]
         self.q0 = configuration.q.copy()
         self.x0 = task.value(configuration.tree)
         self.dt, self.steps = dt, steps
@@ -178,10 +180,9 @@ class AttractorRollout:
             jac[: task.dim] = w[:, None] * jac_task[t]
             delta[: task.dim] = w * task.difference(reference[t], x[t])
             row = task.dim
-            for goal in self.keep:
+            for goal, goal_weight in zip(self.keep, self.keep_weights):
                 value, jacobian = goal.task.evaluate(config.tree)
                 end = row + goal.task.dim
-                goal_weight = np.broadcast_to(np.asarray(goal.weight, dtype=float), (goal.task.dim,))
                 jac[row:end] = goal_weight[:, None] * jacobian
                 delta[row:end] = goal_weight * goal.task.difference(goal.target, value)
                 row = end
@@ -190,9 +191,13 @@ class AttractorRollout:
                 curvature = self.w_inv * self.joint_limit.gain * self.joint_limit.curvature(q[t])
             else:
                 null_step, curvature = np.zeros(nv), np.zeros(nv)
-            gram = (jac * self.w_inv) @ jac.T
+            w_jac = jac * self.w_inv
+            gram = w_jac @ jac.T
             gram.flat[:: rows + 1] += self.damping
-            pinv = (np.linalg.solve(gram, jac * self.w_inv)).T  # J# (nv, rows); the Gram matrix is symmetric
+            _, solved, info = dposv(gram, w_jac, lower=1)
+            if info != 0:
+                raise np.linalg.LinAlgError(f"damped task Gram matrix is not positive definite (LAPACK info {info})")
+            pinv = solved.T  # J# (nv, rows): the Gram matrix is symmetric
             projector = identity - pinv @ jac
             q[t + 1] = q[t] + pinv @ (delta - jac @ null_step) + null_step
             transition[t] = projector * (1.0 - curvature)[None, :]

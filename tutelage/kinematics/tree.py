@@ -273,6 +273,11 @@ class KinematicTree:
             self._pose_cache[name] = cached
         return cached
 
+    def poses(self, names: list[str]) -> np.ndarray:
+        """World poses of several frames (robot frames or nodes, not WORLD), shape (n, 4, 4)."""
+        placements = self.robot.data.oMf
+        return np.array([placements[self.frame_id(name)].homogeneous for name in names])
+
     def position(self, name: str) -> np.ndarray:
         """World position of frame `name`'s origin, shape (3,)."""
         return self.pose(name)[:3, 3]

@@ -12,7 +12,7 @@ for looking at what a movement does before the robot makes it.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Mapping, Sequence
 
 import numpy as np
 
@@ -23,7 +23,7 @@ from tutelage.kinematics.configuration import Configuration
 from tutelage.kinematics.ik import NullSpaceIK
 from tutelage.kinematics.limits import standard_limits
 from tutelage.kinematics.tasks import Position
-from tutelage.memory.pom import PersistentObjectMemory
+from tutelage.memory.pom import PersistentObjectMemory, StaticElement
 from tutelage.sequencing.primitive import Primitive, RobotContext, Status
 
 GRASP_REACH = 0.01
@@ -71,6 +71,7 @@ class KinematicRobot:
         seen: world poses (4, 4) at which the memory observes objects at time 0.
         truth: where the objects really are, world poses (4, 4); `seen` if None.
         dt: the control period [s].
+        static: fixed elements the memory knows, such as the table.
     """
 
     def __init__(
@@ -80,9 +81,10 @@ class KinematicRobot:
         seen: Mapping[str, np.ndarray],
         truth: Mapping[str, np.ndarray] | None = None,
         dt: float = 0.01,
+        static: Sequence[StaticElement] = (),
     ) -> None:
         self.description, self.objects, self.dt = description, dict(objects), dt
-        self.pom = PersistentObjectMemory(description, known_objects=self.objects)
+        self.pom = PersistentObjectMemory(description, known_objects=self.objects, static=list(static))
         for name, pose in seen.items():
             self.pom.observe(name, pose, 0.0)
         self.truth = {name: np.asarray(pose, dtype=float) for name, pose in (seen if truth is None else truth).items()}

@@ -121,6 +121,8 @@ class LearnedMovement(Primitive):
                 f"{self.space.frame_object} = {self.objects[self.space.frame_object]}, {self.duration:.1f} s")
         if self.optimisation is not None:
             self.optimised = self.optimisation(self, ctx)
+            self.duration = float(self.optimised.knots[-1])  # a plan made ahead keeps its time base
+            self.stretch = self.duration / self.skill.duration
             before, after = self.optimised.before, self.optimised.after
             ctx.say(f"{self.name}: optimised {len(self.optimised.knots)} attractors in {self.optimised.seconds:.1f} s, "
                     + ", ".join(f"{term} {before[term]:.3g} -> {after[term]:.3g}" for term in before))

@@ -12,11 +12,26 @@ duration and a settling time after it, with
 - the collision avoidance of the scene, with the linked objects free to touch;
 
 and optimises it with R-Prop.
+
+Planning ahead (the paper's last paragraph of Sect. 5.2): when a sequence begins, the
+chart knows which steps come before its skill (reach, grasp, lift). A `MovementPlanner`
+sends what the robot knows now (a `PlanRequest`) to a worker process, which runs those
+steps on a kinematic robot (`KinematicRobot`: perfect servos, the objects where the
+memory has them) to predict the state in which the skill will start, and optimises the
+movement from there while the real robot makes the preparatory movements. When the
+skill starts, `PlannedAhead` takes the plan if the movement starts where it was
+predicted to (within `PREDICTION_TOLERANCE`), and optimises again from the actual state
+if not, saying so. The simulated world waits for a plan that is late, so that a run
+does not depend on the machine's speed; how long it waited is measured (`stall_s`).
 """
 
 from __future__ import annotations
 
+import time
+from concurrent.futures import Future, ProcessPoolExecutor
 from dataclasses import dataclass, field
+from multiprocessing import get_context
+from typing import Any
 
 import numpy as np
 
@@ -25,9 +40,19 @@ from tutelage.control.movement_optimisation import CostWeights, MovementCost, Op
 from tutelage.control.rollout import AttractorRollout
 from tutelage.kinematics.configuration import Configuration
 from tutelage.kinematics.ik import Goal
+from tutelage.description.objects import ObjectDescription
+from tutelage.description.robot import RobotDescription
 from tutelage.kinematics.limits import JointLimit
+from tutelage.learning.skill import LearnedSkill
+from tutelage.memory.pom import PersistentObjectMemory, StaticElement
+from tutelage.memory.procedural import Step
+from tutelage.sequencing.kinematic import KinematicRobot
 from tutelage.sequencing.learned import OMEGA, LearnedMovement
-from tutelage.sequencing.primitive import RobotContext
+from tutelage.sequencing.primitive import RobotContext, Status
+from tutelage.sequencing.steps import scripted_primitive
+
+PREDICTION_TOLERANCE = 0.01
+"""[m] a plan is taken if the movement starts this near where the planner predicted."""
 
 
 @dataclass(frozen=True)
@@ -38,14 +63,15 @@ class MovementOptimisation:
         weights: the cost terms' weights.
         attractors: K, the number of attractor vectors.
         iterations: R-Prop's iterations.
-        dt: [s] the rollout's step (coarser than the control period, for speed).
+        dt: [s] the rollout's step: four control periods, for speed (R-Prop needs only the
+            gradient's signs; at 0.04 s the movements and their costs are those of 0.02 s).
         settle: [s] of the horizon after the movement's duration, for it to come to rest.
     """
 
     weights: CostWeights = field(default_factory=CostWeights)
     attractors: int = 8
-    iterations: int = 20
-    dt: float = 0.02
+    iterations: int = 12
+    dt: float = 0.04
     settle: float = 1.0
 
     def __call__(self, movement: LearnedMovement, ctx: RobotContext) -> OptimisedMovement:
@@ -72,3 +98,172 @@ class MovementOptimisation:
         max_speed = configuration.tree.robot.description.max_joint_speed
         cost = MovementCost(rollout, series.means, series.covariances, joint_limit, collision, max_speed, self.weights)
         return cost, initial, knots
+
+
+class PlanningFailed(RuntimeError):
+    """The preparatory steps could not be predicted (a step failed on the kinematic robot)."""
+
+
+@dataclass(frozen=True)
+class PlanRequest:
+    """What the robot knows when a sequence begins, for a worker to plan its skill (all picklable).
+
+    Attributes:
+        robot: the robot's description.
+        objects: the descriptions of the objects in memory, by name.
+        poses: their world poses (4, 4) as the memory holds them.
+        held: object -> the side of the hand that holds it now.
+        static: the memory's fixed elements (the table).
+        q: the commanded joint angles [rad], shape (nv,).
+        linked: role (L1, L2) -> object.
+        steps: the scripted steps before the skill.
+        homes: object -> where it stood when the sequence began, world position (3,).
+        table_height: [m] of the table top.
+        skill: the skill the sequence's slot holds.
+        optimisation: how to optimise it.
+        dt: the control period [s].
+    """
+
+    robot: RobotDescription
+    objects: dict[str, ObjectDescription]
+    poses: dict[str, np.ndarray]
+    held: dict[str, str]
+    static: tuple[StaticElement, ...]
+    q: np.ndarray
+    linked: dict[str, str]
+    steps: tuple[Step, ...]
+    homes: dict[str, np.ndarray]
+    table_height: float
+    skill: LearnedSkill
+    optimisation: MovementOptimisation
+    dt: float
+
+
+def plan_request(
+    pom: PersistentObjectMemory,
+    q: np.ndarray,
+    linked: dict[str, str],
+    steps: tuple[Step, ...],
+    homes: dict[str, np.ndarray],
+    table_height: float,
+    skill: LearnedSkill,
+    optimisation: MovementOptimisation,
+    dt: float,
+) -> PlanRequest:
+    """A request from what the memory holds now (objects, holders, the table) and the commanded q (nv,).
+
+    `steps` are the sequence's steps; the request keeps those before its skill.
+    """
+    before = steps[: next((i for i, step in enumerate(steps) if step.kind == "skill"), len(steps))]
+    objects = list(pom.objects)
+    return PlanRequest(
+        robot=pom.robot.description, objects={name: pom.description(name) for name in objects},
+        poses={name: pom.pose(name).copy() for name in objects},
+        held={name: pom.holder(name) for name in objects if pom.holder(name) is not None},
+        static=tuple(pom.static.values()), q=np.array(q, dtype=float), linked=dict(linked), steps=tuple(before),
+        homes=dict(homes), table_height=table_height, skill=skill, optimisation=optimisation, dt=dt,
+    )
+
+
+@dataclass(frozen=True)
+class Plan:
+    """An optimised movement for a predicted start.
+
+    Attributes:
+        optimised: the attractor vectors.
+        start: (3,) the task's value where the movement was predicted to start.
+        seconds: wall-clock time of the prediction and the optimisation.
+    """
+
+    optimised: OptimisedMovement
+    start: np.ndarray
+    seconds: float
+
+
+def plan_ahead(request: PlanRequest) -> Plan:
+    """Predict the skill's start by running the steps before it kinematically, and optimise from there.
+
+    Raises:
+        PlanningFailed: if a step fails on the kinematic robot.
+    """
+    began = time.perf_counter()
+    robot = KinematicRobot(request.robot, request.objects, request.poses, dt=request.dt, static=request.static)
+    robot.controller.q = request.q
+    robot.pom.set_joint_positions(request.q, 0.0)
+    for obj, side in request.held.items():
+        robot.hold(obj, side)
+    robot.pom.bind(dict(request.linked))
+    for step in request.steps:
+        primitive = scripted_primitive(step, request.linked, request.homes, request.table_height)
+        if robot.run(primitive, max_time=30.0) is not Status.DONE:
+            raise PlanningFailed(f"step {step.name!r} failed on the kinematic robot: {primitive.failure}")
+        if step.kind == "grasp":
+            for side, role in step.hands.items():
+                if robot.pom.holder(request.linked[role]) != side:
+                    raise PlanningFailed(f"on the kinematic robot the {side} hand did not take hold of "
+                                         f"{request.linked[role]}")
+    movement = LearnedMovement(request.skill, optimisation=request.optimisation)
+    if not movement.prepare(robot.ctx):
+        raise PlanningFailed(movement.failure)
+    collision = CollisionAvoidance(robot.pom)
+    collision.ignore(*movement.objects.values())
+    configuration = Configuration.mirroring(robot.pom.tree, robot.controller.q)
+    cost, initial, knots = request.optimisation.problem(movement, configuration, collision)
+    optimised = optimise(cost, initial, knots, request.optimisation.iterations)
+    return Plan(optimised, movement.task.value(robot.pom.tree), time.perf_counter() - began)
+
+
+def _warm_up() -> None:
+    """Nothing: run once in a new worker so that its imports are done before the first plan."""
+
+
+class MovementPlanner:
+    """A worker process that plans learned movements ahead; `close` it when done."""
+
+    def __init__(self) -> None:
+        self._pool = ProcessPoolExecutor(max_workers=1, mp_context=get_context("spawn"))
+        self._pool.submit(_warm_up)
+
+    def submit(self, request: PlanRequest) -> PlannedAhead:
+        """Start planning; the returned optimiser takes the plan when the movement starts."""
+        return PlannedAhead(self._pool.submit(plan_ahead, request), request.optimisation)
+
+    def close(self) -> None:
+        self._pool.shutdown(wait=True, cancel_futures=True)
+
+
+class PlannedAhead:
+    """The optimiser of a learned movement whose plan a worker is making (see the module docstring).
+
+    Attributes:
+        report: after the movement started: the plan's time, how long the world waited
+            for it, how far off the predicted start was, and whether it optimised again.
+    """
+
+    def __init__(self, future: Future[Plan], optimisation: MovementOptimisation) -> None:
+        self.future, self.optimisation = future, optimisation
+        self.report: dict[str, Any] = {}
+
+    def __call__(self, movement: LearnedMovement, ctx: RobotContext) -> OptimisedMovement:
+        waited = time.perf_counter()
+        try:
+            plan: Plan | None = self.future.result()
+            failure = None
+        except PlanningFailed as error:
+            plan, failure = None, str(error)
+        stall = time.perf_counter() - waited
+        start = movement.task.value(ctx.pom.tree)
+        off = None if plan is None else float(np.linalg.norm(start - plan.start))
+        self.report = {"plan_s": None if plan is None else round(plan.seconds, 3), "stall_s": round(stall, 3),
+                       "stall_control_periods": int(np.ceil(stall / ctx.controller.ik.dt - 1e-9)),
+                       "start": np.round(start, 4).tolist(),
+                       "predicted_start": None if plan is None else np.round(plan.start, 4).tolist(),
+                       "predicted_start_off_m": None if off is None else round(off, 4),
+                       "reoptimised": plan is None or off > PREDICTION_TOLERANCE}
+        if plan is not None and off <= PREDICTION_TOLERANCE:
+            ctx.say(f"{movement.name}: planned ahead in {plan.seconds:.1f} s, waited {stall:.2f} s for it; "
+                    f"it starts {off * 100:.1f} cm from the predicted start")
+            return plan.optimised
+        reason = failure or f"it starts {off * 100:.1f} cm from the predicted start"
+        ctx.say(f"{movement.name}: {reason}; optimising again from where it is")
+        return self.optimisation(movement, ctx)
