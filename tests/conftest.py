@@ -23,26 +23,29 @@ NEW_OBJECTS = {"blocks": ("cyan", "magenta"), "candle": ("candle", "holder")}
 """The objects the instruction names, top then bottom, by object set."""
 
 
-def instructed_session(hands: str, objects: str = "blocks", seed: int = 0) -> InteractiveSession:
+def instructed_session(hands: str, objects: str = "blocks", seed: int = 0, optimise: bool = False) -> InteractiveSession:
     """The teaching scene with only the final instruction played: cyan onto magenta, or the candle into its holder."""
     taught = load_script(STACKING_SCRIPT, seed)
     scene = with_candle(taught.scene, seed) if objects == "candle" else taught.scene
     return InteractiveSession(builtin_humanoid(), scene, builtin_tutor(), instruction(*NEW_OBJECTS[objects], hands),
-                              ProceduralMemory.shipped("stacking"), "stacking", seed=seed, echo=None)
+                              ProceduralMemory.shipped("stacking"), "stacking", seed=seed, echo=None, optimise=optimise)
 
 
 def reproduce(interactive: InteractiveSession, space: str) -> InteractiveSession:
     """Give the instructed session a skill learned from synthetic stackings in `space`, and run it to its outcome."""
     demonstrations = synthetic.stacking_demonstrations(5, np.random.default_rng(0))
     interactive.learner.skill = learn_skill(demonstrations, "stacking", task_space=space)
-    interactive.run(60.0)
-    interactive.session.settle(1.0)
+    try:
+        interactive.run(60.0)
+        interactive.session.settle(1.0)
+    finally:
+        interactive.close()
     return interactive
 
 
 @pytest.fixture(scope="session")
 def instructed():
-    """`instructed_session(hands, objects="blocks", seed=0)`, for tests that run one themselves."""
+    """`instructed_session(hands, objects="blocks", seed=0, optimise=False)`, for tests that run one themselves."""
     return instructed_session
 
 

@@ -9,6 +9,7 @@ import pytest
 
 from tutelage.architecture.learned_stacking import run_learned_stacking
 from tutelage.scenarios.success import check_stacking
+from tutelage.sequencing.movement_planning import PREDICTION_TOLERANCE
 
 STACKING_PAIR = {"L1.bottom@L2.top", "L2.top@L1.bottom"}
 
@@ -52,6 +53,19 @@ def test_a_skill_between_the_centres_misses_the_holders_cup_which_is_not_above_i
     measured = check_stacking(interactive.session.world, "candle", "holder")
     assert interactive.chart.outcome == "one_handed_done"
     assert not measured.success and measured.horizontal_error > 0.01
+
+
+@pytest.mark.slow
+def test_the_movement_optimised_while_the_robot_reaches_and_lifts_stacks_bimanually(instructed, reproduced):
+    """Planned ahead in the worker from the state predicted after the lift, then executed (or optimised again)."""
+    interactive = reproduced(instructed("both", optimise=True), "L1.bottom@L2.top")
+    _assert_stacked_by_the_sequence(interactive, "both", "cyan", "magenta")
+    summary = interactive.summary()
+    planning = summary["planning"]
+    assert summary["optimised"] and planning["plan_s"] > 0.0
+    assert planning["reoptimised"] == (planning["predicted_start_off_m"] > PREDICTION_TOLERANCE)
+    assert planning["paused_control_periods"] >= 0
+    assert any("optimised 8 attractors" in line or "planned ahead" in line for line in interactive.ctx.log)
 
 
 @pytest.mark.slow

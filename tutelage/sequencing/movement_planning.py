@@ -21,8 +21,9 @@ memory has them) to predict the state in which the skill will start, and optimis
 movement from there while the real robot makes the preparatory movements. When the
 skill starts, `PlannedAhead` takes the plan if the movement starts where it was
 predicted to (within `PREDICTION_TOLERANCE`), and optimises again from the actual state
-if not, saying so. The simulated world waits for a plan that is late, so that a run
-does not depend on the machine's speed; how long it waited is measured (`stall_s`).
+if not, saying so (starting from the plan, moved to the actual start). The simulated
+world waits for a plan that is late and for an optimisation again, so that a run does
+not depend on the machine's speed; how long it waited is measured (`paused_s`).
 """
 
 from __future__ import annotations
@@ -79,6 +80,18 @@ class MovementOptimisation:
         configuration = Configuration.mirroring(ctx.pom.tree, ctx.controller.q)
         cost, initial, knots = self.problem(movement, configuration, ctx.collision)
         return optimise(cost, initial, knots, self.iterations)
+
+    def again(self, movement: LearnedMovement, ctx: RobotContext, plan: Plan) -> OptimisedMovement:
+        """Optimise from the actual state, starting from a plan made for another start, in half the iterations.
+
+        The plan's vectors are moved by the offset of the actual start from the
+        predicted one, fully at the first knot and not at all at the last.
+        """
+        configuration = Configuration.mirroring(ctx.pom.tree, ctx.controller.q)
+        cost, _, knots = self.problem(movement, configuration, ctx.collision)
+        fade = np.linspace(1.0, 0.0, len(knots))[:, None]
+        initial = plan.optimised.attractors + fade * (movement.task.value(ctx.pom.tree) - plan.start)
+        return optimise(cost, initial, knots, max(1, self.iterations // 2))
 
     def problem(
         self, movement: LearnedMovement, configuration: Configuration, collision: CollisionAvoidance | None
@@ -237,7 +250,9 @@ class PlannedAhead:
 
     Attributes:
         report: after the movement started: the plan's time, how long the world waited
-            for it, how far off the predicted start was, and whether it optimised again.
+            for it, whether it optimised again, how long the movement's start was held up
+            in all (in seconds and in control periods: the pause a robot in real time
+            would have made), and how far off the predicted start was.
     """
 
     def __init__(self, future: Future[Plan], optimisation: MovementOptimisation) -> None:
@@ -254,16 +269,24 @@ class PlannedAhead:
         stall = time.perf_counter() - waited
         start = movement.task.value(ctx.pom.tree)
         off = None if plan is None else float(np.linalg.norm(start - plan.start))
-        self.report = {"plan_s": None if plan is None else round(plan.seconds, 3), "stall_s": round(stall, 3),
-                       "stall_control_periods": int(np.ceil(stall / ctx.controller.ik.dt - 1e-9)),
-                       "start": np.round(start, 4).tolist(),
-                       "predicted_start": None if plan is None else np.round(plan.start, 4).tolist(),
-                       "predicted_start_off_m": None if off is None else round(off, 4),
-                       "reoptimised": plan is None or off > PREDICTION_TOLERANCE}
-        if plan is not None and off <= PREDICTION_TOLERANCE:
+        taken = plan is not None and off <= PREDICTION_TOLERANCE
+        if taken:
             ctx.say(f"{movement.name}: planned ahead in {plan.seconds:.1f} s, waited {stall:.2f} s for it; "
                     f"it starts {off * 100:.1f} cm from the predicted start")
-            return plan.optimised
-        reason = failure or f"it starts {off * 100:.1f} cm from the predicted start"
-        ctx.say(f"{movement.name}: {reason}; optimising again from where it is")
-        return self.optimisation(movement, ctx)
+            optimised = plan.optimised
+        else:
+            reason = failure or f"it starts {off * 100:.1f} cm from the predicted start"
+            ctx.say(f"{movement.name}: {reason}; optimising again from where it is")
+            optimised = self.optimisation(movement, ctx) if plan is None else self.optimisation.again(movement, ctx, plan)
+        paused = time.perf_counter() - waited
+        self.report = {
+            "plan_s": None if plan is None else round(plan.seconds, 3),
+            "waited_for_plan_s": round(stall, 3),
+            "reoptimised": not taken,
+            "paused_s": round(paused, 3),
+            "paused_control_periods": int(np.ceil(paused / ctx.controller.ik.dt - 1e-9)),
+            "start": np.round(start, 4).tolist(),
+            "predicted_start": None if plan is None else np.round(plan.start, 4).tolist(),
+            "predicted_start_off_m": None if off is None else round(off, 4),
+        }
+        return optimised
