@@ -142,21 +142,3 @@ def test_releasing_with_a_hand_that_holds_nothing_fails_with_a_reason(held_by_ri
     assert not rig.controller.active, "nothing was set in motion"
     assert rig.pom.holder("red") == ("right" if held_by_right else None), "the body schema is unchanged"
     assert rig.hands.held["right"] == ("red" if held_by_right else None), "no hand was opened"
-
-
-@pytest.mark.parametrize("withdraw", [0.0, 0.15])
-def test_a_released_hand_backs_away_then_withdraws_towards_its_shoulder(withdraw):
-    """The open hand backs 8 cm along its palm normal, then `withdraw` towards its shoulder, level."""
-    rig = robot_at(REACHABLE)
-    grasp = Sequence("grasp green", [ReachPreGrasp("right", "green"), Grasp("right", "green")])
-    assert rig.run(grasp, max_time=12.0) is Status.DONE, grasp.failure
-    hand = ROBOT.hand("right")
-    at_grasp = rig.pom.pose(hand.grasp_frame)
-    backed = at_grasp[:3, 3] - 0.08 * at_grasp[:3, 2]
-    release = Release("right", withdraw=withdraw)
-    assert rig.run(release, max_time=12.0) is Status.DONE, release.failure
-    end = rig.pom.pose(hand.grasp_frame)[:3, 3]
-    inward = rig.pom.pose(hand.shoulder_body)[:3, 3] - backed
-    inward[2] = 0.0
-    np.testing.assert_allclose(end, backed + withdraw * inward / np.linalg.norm(inward), atol=0.015)
-    assert rig.pom.holder("green") is None

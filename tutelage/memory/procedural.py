@@ -40,7 +40,7 @@ STEP_FIELDS: dict[str, tuple[str, ...]] = {
     "return": ("sides",),
 }
 #: Step kind -> the fields it may take besides those, with their defaults.
-STEP_OPTIONS: dict[str, dict[str, float]] = {"release": {"retreat": 0.08, "withdraw": 0.0}}
+STEP_OPTIONS: dict[str, dict[str, float]] = {"release": {"retreat": 0.08}}
 
 
 class SequenceFileError(ValueError):
@@ -78,7 +78,6 @@ class Step:
     objects: the linked objects put back where they stood (place).
     sides: the arms brought back to rest (return).
     retreat: how far [m] the opened hand backs away along its palm normal (release).
-    withdraw: how far [m] it then moves towards its shoulder (release).
     gaze: the linked object the robot looks at during the step, or "tutor".
     """
 
@@ -91,7 +90,6 @@ class Step:
     sides: tuple[str, ...]
     slot: SkillSlot | None
     retreat: float = 0.0
-    withdraw: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -211,13 +209,11 @@ def _step(fields: _Fields) -> Step:
                 table.fail(role, f"expected a height between 0 and 1 m, got {heights[role]}")
         if not heights:
             fields.fail("heights", "must not be empty")
-    distances = {}
-    for key, default in options.items():
-        distances[key] = default
-        if key in fields.table:
-            distances[key] = float(fields.get(key, (int, float), "a distance in metres"))
-            if not 0.0 <= distances[key] < 0.3:
-                fields.fail(key, f"expected a distance from 0 to 0.3 m, got {distances[key]}")
+    retreat = options.get("retreat", 0.0)
+    if "retreat" in fields.table:
+        retreat = float(fields.get("retreat", (int, float), "a distance in metres"))
+        if not 0.0 < retreat < 0.3:
+            fields.fail("retreat", f"expected a distance between 0 and 0.3 m, got {retreat}")
     return Step(
         name=name,
         kind=kind,
@@ -227,8 +223,7 @@ def _step(fields: _Fields) -> Step:
         objects=fields.names("objects", LINKED_OBJECTS) if kind == "place" else (),
         sides=fields.names("sides", SIDES) if kind == "return" else (),
         slot=_slot(fields) if kind == "skill" else None,
-        retreat=distances.get("retreat", 0.0),
-        withdraw=distances.get("withdraw", 0.0),
+        retreat=retreat,
     )
 
 

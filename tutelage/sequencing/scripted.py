@@ -236,16 +236,14 @@ class Release(AttractorPrimitive):
     Every held object is held still in the world meanwhile: the released one until the
     arm has settled and the hand opens, the ones in other hands until the hand is back
     (so that what the released object rests on does not move under it). The hand then
-    backs away `retreat` metres along its palm normal, in the world frame, and then
-    `withdraw` metres horizontally towards its shoulder, so that the arm's way back to
-    rest does not sweep through what it let go of.
+    backs away `retreat` metres along its palm normal, in the world frame.
     """
 
     settle_time = 0.3
 
-    def __init__(self, side: str, onto: str = WORLD, retreat: float = 0.08, withdraw: float = 0.0) -> None:
+    def __init__(self, side: str, onto: str = WORLD, retreat: float = 0.08) -> None:
         super().__init__()
-        self.side, self.onto, self.retreat, self.withdraw = side, onto, retreat, withdraw
+        self.side, self.onto, self.retreat = side, onto, retreat
         self.name = f"release {side} hand onto {onto}"
         self.obj: str | None = None
         self._open_at: float | None = None
@@ -278,18 +276,11 @@ class Release(AttractorPrimitive):
         return super().tick(ctx)
 
     def plan(self, ctx: RobotContext) -> list[list[TaskGoal]]:
-        hand = ctx.pom.robot.description.hand(self.side)
-        pose = ctx.pom.pose(hand.grasp_frame)
-        backed = pose[:3, 3] - self.retreat * pose[:3, 2]
-        facing = Polar(hand.grasp_frame, (0, 0, 1))
-        keep_facing = TaskGoal(facing, facing.value(ctx.pom.tree), tolerance=0.1, max_speed=1.0)
-        stages = [[TaskGoal(Position(hand.grasp_frame), backed, tolerance=0.015), keep_facing]]
-        if self.withdraw > 0.0:
-            inward = ctx.pom.pose(hand.shoulder_body)[:3, 3] - backed
-            inward[2] = 0.0
-            withdrawn = backed + self.withdraw * inward / np.linalg.norm(inward)
-            stages.append([TaskGoal(Position(hand.grasp_frame), withdrawn, tolerance=0.015), keep_facing])
-        return stages
+        grasp = ctx.pom.robot.description.hand(self.side).grasp_frame
+        pose = ctx.pom.pose(grasp)
+        back = TaskGoal(Position(grasp), pose[:3, 3] - self.retreat * pose[:3, 2], tolerance=0.015)
+        facing = Polar(grasp, (0, 0, 1))
+        return [[back, TaskGoal(facing, facing.value(ctx.pom.tree), tolerance=0.1, max_speed=1.0)]]
 
     def finish(self, ctx: RobotContext) -> Status:
         status = super().finish(ctx)

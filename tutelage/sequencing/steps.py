@@ -39,8 +39,7 @@ def scripted_primitive(step: Step, roles: Mapping[str, str], homes: Mapping[str,
         return together(step.name, [Lift(roles[role], height) for role, height in step.heights.items()])
     if step.kind == "release":
         return together(step.name, [Release(side, onto=roles.get(what, WORLD) if what != "world" else WORLD,
-                                            retreat=step.retreat, withdraw=step.withdraw)
-                                    for side, what in step.hands.items()])
+                                            retreat=step.retreat) for side, what in step.hands.items()])
     if step.kind == "place":
         return together(step.name, [place_on_table(roles[role], tuple(homes[roles[role]][:2]), table_height)
                                     for role in step.objects])
