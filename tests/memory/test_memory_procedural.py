@@ -63,12 +63,6 @@ def test_the_one_handed_slot_leaves_L2_fixed_to_the_world(memory):
     assert memory["one_handed"].slot.attached == {"L1": "left"}
 
 
-def test_the_bimanual_right_hand_backs_farther_away_from_l2_than_the_default(memory):
-    """Released on the table, L2 carries L1 (a candle in a candlestick): the right hand backs away 12 cm, not 8."""
-    releases = {step.name: step.retreat for step in memory["bimanual"].steps if step.kind == "release"}
-    assert releases == {"release_L1": 0.08, "release_L2": 0.12}
-
-
 def test_the_instructions_are_the_left_hand_and_both_hands(memory):
     assert {s.name: s.instruction for s in memory.sequences.values()} == {
         "one_handed": "left_hand_raised",
@@ -131,8 +125,6 @@ def test_an_unknown_shipped_task_names_the_file(memory):
          r"sequences.bimanual.instruction: 'left_hand_raised' asks for sequence 'one_handed' already"),
         ('version = 1', 'version = 2', r": version: expected 1, got 2"),
         ('needs_orientation = false', 'needs_orientation = 0', r"needs_orientation: expected true or false"),
-        ('retreat = 0.12', 'retreat = 0.5', r"bimanual.steps\[6\].retreat: expected a distance between 0 and 0.3 m"),
-        ('kind = "lift"', 'kind = "lift"\nretreat = 0.1', r"one_handed.steps\[2\].retreat: unknown field"),
     ],
 )
 def test_a_bad_field_is_named_with_the_file(tmp_path, old, new, message):

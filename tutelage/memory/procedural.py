@@ -39,8 +39,6 @@ STEP_FIELDS: dict[str, tuple[str, ...]] = {
     "place": ("objects",),
     "return": ("sides",),
 }
-#: Step kind -> the fields it may take besides those, with their defaults.
-STEP_OPTIONS: dict[str, dict[str, float]] = {"release": {"retreat": 0.08}}
 
 
 class SequenceFileError(ValueError):
@@ -77,7 +75,6 @@ class Step:
     heights: linked object -> how far to raise it [m] (lift).
     objects: the linked objects put back where they stood (place).
     sides: the arms brought back to rest (return).
-    retreat: how far [m] the opened hand backs away along its palm normal (release).
     gaze: the linked object the robot looks at during the step, or "tutor".
     """
 
@@ -89,7 +86,6 @@ class Step:
     objects: tuple[str, ...]
     sides: tuple[str, ...]
     slot: SkillSlot | None
-    retreat: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -189,8 +185,7 @@ def _slot(fields: _Fields) -> SkillSlot:
 
 def _step(fields: _Fields) -> Step:
     kind = fields.choice("kind", tuple(STEP_FIELDS))
-    options = STEP_OPTIONS.get(kind, {})
-    fields.only(("name", "kind", "gaze", *STEP_FIELDS[kind], *options))
+    fields.only(("name", "kind", "gaze", *STEP_FIELDS[kind]))
     name = fields.get("name", str, "a step name")
     if not name.isidentifier():
         fields.fail("name", f"expected letters, digits and underscores, got {name!r}")
@@ -209,11 +204,6 @@ def _step(fields: _Fields) -> Step:
                 table.fail(role, f"expected a height between 0 and 1 m, got {heights[role]}")
         if not heights:
             fields.fail("heights", "must not be empty")
-    retreat = options.get("retreat", 0.0)
-    if "retreat" in fields.table:
-        retreat = float(fields.get("retreat", (int, float), "a distance in metres"))
-        if not 0.0 < retreat < 0.3:
-            fields.fail("retreat", f"expected a distance between 0 and 0.3 m, got {retreat}")
     return Step(
         name=name,
         kind=kind,
@@ -223,7 +213,6 @@ def _step(fields: _Fields) -> Step:
         objects=fields.names("objects", LINKED_OBJECTS) if kind == "place" else (),
         sides=fields.names("sides", SIDES) if kind == "return" else (),
         slot=_slot(fields) if kind == "skill" else None,
-        retreat=retreat,
     )
 
 

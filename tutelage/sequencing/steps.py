@@ -38,8 +38,8 @@ def scripted_primitive(step: Step, roles: Mapping[str, str], homes: Mapping[str,
     if step.kind == "lift":
         return together(step.name, [Lift(roles[role], height) for role, height in step.heights.items()])
     if step.kind == "release":
-        return together(step.name, [Release(side, onto=roles.get(what, WORLD) if what != "world" else WORLD,
-                                            retreat=step.retreat) for side, what in step.hands.items()])
+        return together(step.name, [Release(side, onto=roles.get(what, WORLD) if what != "world" else WORLD)
+                                    for side, what in step.hands.items()])
     if step.kind == "place":
         return together(step.name, [place_on_table(roles[role], tuple(homes[roles[role]][:2]), table_height)
                                     for role in step.objects])
