@@ -7,6 +7,8 @@ import sys
 import time
 import urllib.request
 
+import pytest
+
 from tutelage.cli import main
 from tutelage.viewer.run_record import load_run
 
@@ -54,7 +56,13 @@ def test_view_replay_serves_on_the_next_port_and_stops_on_ctrl_c(tmp_path, stack
             assert "<html" in page.lower()
             time.sleep(0.5)
             process.send_signal(signal.SIGINT)
-            assert process.wait(timeout=60) == 0  # a bound for a loaded machine, not a timing test
+            try:
+                assert process.wait(timeout=60) == 0  # a bound for a loaded machine, not a timing test
+            except subprocess.TimeoutExpired:
+                process.send_signal(signal.SIGUSR1)  # where it hangs: every thread's stack, on stderr
+                time.sleep(2.0)
+                process.kill()
+                pytest.fail(f"the viewer did not stop within 60 s of Ctrl-C; its threads:\n{process.communicate()[1]}")
         finally:
             if process.poll() is None:
                 process.kill()

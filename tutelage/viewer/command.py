@@ -10,6 +10,7 @@ Building the parser imports neither viser nor the simulator; `main` does.
 from __future__ import annotations
 
 import argparse
+import faulthandler
 import math
 import signal
 import socket
@@ -161,6 +162,7 @@ def main(args: argparse.Namespace) -> int:
     viewer = Viewer(record, live=live is not None, port=port, skill=skill, environment_map=not args.plain_lighting)
     print(viewer.address_message(), flush=True)
     signal.signal(signal.SIGTERM, _interrupt)  # `kill` stops it like Ctrl-C (saving --record)
+    faulthandler.register(signal.SIGUSR1, all_threads=True)  # `kill -USR1` prints every thread's stack to stderr
     if live is not None:
         live.start()
     saved = False
