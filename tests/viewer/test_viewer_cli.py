@@ -37,7 +37,14 @@ def test_view_refuses_bad_input_by_name(tmp_path, capsys):
     assert "not both" in capsys.readouterr().err
 
 
-def test_view_replay_serves_on_the_next_port_and_stops_on_ctrl_c(tmp_path, stacking_record):
+def ignoring_sigint() -> None:
+    """Run in the child before it starts: SIGINT ignored, as a launcher may leave it (the child inherits it)."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+@pytest.mark.parametrize("inherited", ["default", "ignored"])
+def test_view_replay_serves_on_the_next_port_and_stops_on_ctrl_c(tmp_path, stacking_record, inherited):
+    """Ctrl-C stops it, also when the process that started it ignores SIGINT (once the suite's workers did)."""
     path = stacking_record.save(tmp_path / "both.run.npz")
     with socket.socket() as taken:
         taken.bind(("127.0.0.1", 0))
@@ -45,7 +52,8 @@ def test_view_replay_serves_on_the_next_port_and_stops_on_ctrl_c(tmp_path, stack
         port = taken.getsockname()[1]
         process = subprocess.Popen(
             [sys.executable, "-m", "tutelage.cli", "view", "--replay", str(path), "--port", str(port)],
-            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+            preexec_fn=ignoring_sigint if inherited == "ignored" else None)
         try:
             first = process.stdout.readline()
             moved = process.stdout.readline()

@@ -162,6 +162,9 @@ def main(args: argparse.Namespace) -> int:
     viewer = Viewer(record, live=live is not None, port=port, skill=skill, environment_map=not args.plain_lighting)
     print(viewer.address_message(), flush=True)
     signal.signal(signal.SIGTERM, _interrupt)  # `kill` stops it like Ctrl-C (saving --record)
+    # Ctrl-C stops it even when started by a process that ignores SIGINT (the child inherits
+    # SIG_IGN, and Python then installs no KeyboardInterrupt of its own).
+    signal.signal(signal.SIGINT, _interrupt)
     faulthandler.register(signal.SIGUSR1, all_threads=True)  # `kill -USR1` prints every thread's stack to stderr
     if live is not None:
         live.start()
