@@ -111,6 +111,8 @@ class MovementCost:
         self.rollout, self.means, self.joint_limit, self.collision, self.weights = (
             rollout, means, joint_limit, collision, weights)
         self.precisions = np.linalg.inv(covariances)
+        self.evaluated: dict[bytes, dict[str, float]] = {}
+        """The terms of every point `objective` was asked for, by the bytes of the flattened vectors."""
         self.speed_bound = SPEED_SHARE * np.asarray(max_speed, dtype=float)
 
     def evaluate(self, attractors: np.ndarray) -> tuple[dict[str, float], np.ndarray, Trajectory]:
@@ -131,11 +133,11 @@ class MovementCost:
         weighted_error = np.einsum("tij,tj->ti", self.precisions, error)
         terms = {
             "imitation": float(np.einsum("ti,ti->", error, weighted_error)) / steps,
-            "joint_limits": sum(self.joint_limit.value(qt) for qt in q) / steps,
+            "joint_limits": self.joint_limit.value(q) / steps,
             "collision": float(collision_values.sum()) / steps,
         }
         by_q[1:] += weights.imitation * 2.0 / steps * np.einsum("ti,tin->tn", weighted_error, trajectory.jacobian[1:])
-        by_q[1:] += weights.joint_limits / steps * np.array([self.joint_limit.slope(qt) for qt in q])
+        by_q[1:] += weights.joint_limits / steps * self.joint_limit.slope(q)
         speed = np.diff(trajectory.q, axis=0) / rollout.dt  # (T, nv), speed[t] = (q_{t+1} - q_t) / dt
         excess = np.sign(speed) * np.maximum(np.abs(speed) - self.speed_bound, 0.0)
         terms["smoothness"] = float(np.sum(speed**2)) / steps
@@ -150,6 +152,7 @@ class MovementCost:
         """The total and its gradient for the attractor vectors flattened, shape (K * d,)."""
         attractors = flat.reshape(-1, self.rollout.task.dim)
         terms, grad, _ = self.evaluate(attractors)
+        self.evaluated[flat.tobytes()] = terms
         return terms["total"], grad.ravel()
 
 
@@ -168,10 +171,11 @@ def optimise(
     at most `max_step`, per vector coordinate.
     """
     began = time.perf_counter()
-    before = cost.evaluate(initial)[0]
-    result = irprop_plus(cost.objective, initial.ravel(), initial_step, iterations,
+    start = np.array(initial, dtype=float).ravel()
+    cost.evaluated.clear()
+    result = irprop_plus(cost.objective, start, initial_step, iterations,
                          min_step=1e-5, max_step=max_step, on_iteration=on_iteration)
-    attractors = result.x.reshape(initial.shape)
-    after = cost.evaluate(attractors)[0]
-    return OptimisedMovement(np.asarray(knots, dtype=float), attractors, before, after, result.history,
-                             time.perf_counter() - began)
+    # R-Prop evaluated both the start and the best point: their terms need no rollout again.
+    before, after = cost.evaluated[start.tobytes()], cost.evaluated[result.x.tobytes()]
+    return OptimisedMovement(np.asarray(knots, dtype=float), result.x.reshape(initial.shape), before, after,
+                             result.history, time.perf_counter() - began)

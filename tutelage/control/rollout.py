@@ -32,7 +32,7 @@ finite differences).
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -151,7 +151,7 @@ class AttractorRollout:
         """r_1..r_T, shape (T, d), for attractor vectors (K, d)."""
         return self.start_weight[:, None] * self.x0 + self.response @ attractors
 
-    def run(self, attractors: np.ndarray, observe=None) -> Trajectory:
+    def run(self, attractors: np.ndarray, observe: Callable[[int, Configuration], None] | None = None) -> Trajectory:
         """Roll the movement out for attractor vectors (K, d).
 
         `observe(t, configuration)` is called at every state t = 1..T, with the

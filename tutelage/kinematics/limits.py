@@ -83,11 +83,11 @@ class JointLimit:
         return self.slope(configuration.q)
 
     def value(self, q: np.ndarray) -> float:
-        """H at joint angles q, shape (nv,)."""
+        """H at joint angles q, shape (nv,); summed over every row for q of shape (T, nv)."""
         return 0.5 * float(np.sum((self._past_border(q) / self.span) ** 2))
 
     def slope(self, q: np.ndarray) -> np.ndarray:
-        """dH/dq at joint angles q, shape (nv,)."""
+        """dH/dq at joint angles q, shape (nv,) or (T, nv) (row by row)."""
         return self._past_border(q) / self.span**2
 
     def curvature(self, q: np.ndarray) -> np.ndarray:

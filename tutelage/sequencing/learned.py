@@ -40,6 +40,7 @@ from collections.abc import Callable
 import numpy as np
 
 from tutelage.control.movement_optimisation import OptimisedMovement
+from tutelage.control.rollout import interpolation_basis
 from tutelage.kinematics.tasks import Inclination, Position, Task, Tilt
 from tutelage.learning.skill import LearnedSkill
 from tutelage.learning.task_space_pool import TaskSpace
@@ -114,7 +115,6 @@ class LearnedMovement(Primitive):
     def start(self, ctx: RobotContext) -> None:
         if not self.prepare(ctx):
             return
-        self._start = ctx.time
         if ctx.collision is not None:
             ctx.collision.ignore(*self.objects.values())
         ctx.say(f"{self.name}: {self.space.point_object} = {self.objects[self.space.point_object]}, "
@@ -174,8 +174,7 @@ class LearnedMovement(Primitive):
         a = u - i
         weights = (1 - a) * self.weights[i] + a * self.weights[i + 1]
         if self.optimised is not None:
-            knots, attractors = self.optimised.knots, self.optimised.attractors
-            return np.array([np.interp(t, knots, attractors[:, k]) for k in range(attractors.shape[1])]), weights
+            return interpolation_basis(self.optimised.knots, np.array([t]))[0] @ self.optimised.attractors, weights
         return (1 - a) * self.targets[i] + a * self.targets[i + 1], weights
 
     def tick(self, ctx: RobotContext) -> Status:
