@@ -17,7 +17,7 @@ confirmed demonstration goes to the `SkillLearner`, the learned skill to skill m
 from __future__ import annotations
 
 import tempfile
-from collections.abc import Callable, Sequence
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -51,7 +51,6 @@ from tutelage.sequencing.movement_planning import (
     MovementOptimisation,
     MovementPlanner,
     PlannedAhead,
-    PlanRequest,
     plan_request,
 )
 from tutelage.sequencing.learner import LearningReport, NotADemonstration, SkillLearner, demonstration_from_memory
@@ -347,14 +346,10 @@ class InteractiveSession:
         self.log(f"the {sequence.name.replace('_', '-')} sequence with {self.learner.skill.task_space}: "
                  + ", ".join(f"{role} = {obj}" for role, obj in self.roles.items()))
         if self.planner is not None:
-            self.planned = self.planner.submit(self._plan_request())
-
-    def _plan_request(self) -> PlanRequest:
-        """What the planner needs to predict the skill's start and optimise it, from what the robot knows now."""
-        assert self.filled is not None
-        return plan_request(self.session.pom, self.ctx.controller.q, self.roles, self.filled.sequence.steps, self.homes,
-                            self.session.world.scene.table.height, self.filled.skill, MovementOptimisation(),
-                            self.ctx.controller.ik.dt)
+            self.planned = self.planner.submit(plan_request(
+                self.session.pom, self.ctx.controller.q, self.roles, self.filled.sequence.steps, self.homes,
+                self.session.world.scene.table.height, self.filled.skill, MovementOptimisation(),
+                self.ctx.controller.ik.dt))
 
     def close(self) -> None:
         """Stop the planner's worker process, if there is one."""

@@ -215,15 +215,13 @@ def plan_ahead(request: PlanRequest) -> Plan:
                 if robot.pom.holder(request.linked[role]) != side:
                     raise PlanningFailed(f"on the kinematic robot the {side} hand did not take hold of "
                                          f"{request.linked[role]}")
+    # Started as the session starts it: the roles bound, the linked objects free to touch, optimised.
+    robot.ctx.collision = CollisionAvoidance(robot.pom)
     movement = LearnedMovement(request.skill, optimisation=request.optimisation)
-    if not movement.prepare(robot.ctx):
+    movement.start(robot.ctx)
+    if movement.optimised is None:
         raise PlanningFailed(movement.failure)
-    collision = CollisionAvoidance(robot.pom)
-    collision.ignore(*movement.objects.values())
-    configuration = Configuration.mirroring(robot.pom.tree, robot.controller.q)
-    cost, initial, knots = request.optimisation.problem(movement, configuration, collision)
-    optimised = optimise(cost, initial, knots, request.optimisation.iterations)
-    return Plan(optimised, movement.task.value(robot.pom.tree), time.perf_counter() - began)
+    return Plan(movement.optimised, movement.task.value(robot.pom.tree), time.perf_counter() - began)
 
 
 def _warm_up() -> None:

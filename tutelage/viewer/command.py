@@ -14,7 +14,6 @@ import faulthandler
 import math
 import signal
 import socket
-import sys
 import time as wallclock
 
 from tutelage.architecture.cli import (
