@@ -14,6 +14,7 @@ one re-aims it.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -69,6 +70,7 @@ class TaskController:
         tolerance: float = 0.005,
         omega: float = 4.0,
         max_speed: float = 0.25,
+        max_acceleration: float = math.inf,
     ) -> None:
         """Drive `task` to `target`, shape (task.dim,); re-aims the attractor if a task of its key is active.
 
@@ -81,9 +83,10 @@ class TaskController:
         if active is not None:
             active.attractor.target = target
             active.attractor.omega, active.attractor.max_speed = omega, max_speed
+            active.attractor.max_acceleration = max_acceleration
             active.weight, active.tolerance = weight, tolerance
             return
-        attractor = Attractor(task, task.value(self._tree()), target, omega, max_speed)
+        attractor = Attractor(task, task.value(self._tree()), target, omega, max_speed, max_acceleration)
         self.active[task.key] = ActiveTask(attractor, weight, tolerance)
 
     def hold(self, task: Task, weight: float = 1.0, tolerance: float = 0.005, max_speed: float = 0.25) -> None:

@@ -250,6 +250,19 @@ class PersistentObjectMemory:
         """The side of the hand that holds object `name`, or None."""
         return self._record(name).holder
 
+    def resting_on(self, name: str) -> list[str]:
+        """The objects released onto object `name`: they stand loose on it, children of it in the tree."""
+        return [child for child in self.tree.children(name) if child in self.objects]
+
+    def highest_point(self) -> float:
+        """World height [m] of the highest point of any object in memory, from their bounding proxies."""
+        tops = []
+        for name, record in self.objects.items():
+            corners = record.description.proxy.corners()
+            pose = self.pose(name)
+            tops.append(float(np.max(corners @ pose[2, :3] + pose[2, 3])))
+        return max(tops, default=-math.inf)
+
     def held_by(self, side: str) -> str | None:
         """The object the hand on `side` holds, or None."""
         return next((n for n, r in self.objects.items() if r.holder == side), None)

@@ -10,6 +10,7 @@ targets (waypoints) that it steps through as each is reached.
 from __future__ import annotations
 
 import enum
+import math
 from abc import ABC, abstractmethod
 from dataclasses import dataclass, field
 from typing import Protocol
@@ -89,10 +90,13 @@ class TaskGoal:
     weight: float = 1.0
     tolerance: float = 0.005
     max_speed: float = 0.25
+    max_acceleration: float = math.inf
 
 
 class AttractorPrimitive(Primitive):
-    """A task set and a sequence of attractor targets, reached one after the other.
+    """A sequence of waypoints, each a task set with its targets, reached one after the other.
+
+    Moving on to the next waypoint drops the tasks of the last that it does not have.
 
     Subclasses compute the waypoints from memory in `plan`. A waypoint is reached when
     every goal in it has converged; if its attractors have settled but a task stays
@@ -128,6 +132,8 @@ class AttractorPrimitive(Primitive):
             self.index += 1
             if self.index == len(self.waypoints):
                 return self.finish(ctx)
+            following = {g.task.key for g in self.waypoints[self.index]}
+            controller.drop(*({g.task.key for g in goals} - following))
             self._enter(ctx)
             return Status.RUNNING
         if all(controller.active[g.task.key].attractor.settled(g.tolerance) for g in goals):
@@ -151,7 +157,12 @@ class AttractorPrimitive(Primitive):
         self._stalled_since = None
         for goal in self.waypoints[self.index]:
             ctx.controller.pursue(
-                goal.task, goal.target, weight=goal.weight, tolerance=goal.tolerance, max_speed=goal.max_speed
+                goal.task,
+                goal.target,
+                weight=goal.weight,
+                tolerance=goal.tolerance,
+                max_speed=goal.max_speed,
+                max_acceleration=goal.max_acceleration,
             )
 
     @staticmethod

@@ -12,6 +12,7 @@ import math
 
 import numpy as np
 
+from tutelage.kinematics.configuration import Configuration
 from tutelage.kinematics.tasks import Gaze, GazeKey, Inclination, Orientation, Polar, Position, Posture
 from tutelage.kinematics.tree import WORLD, cross, inverse
 from tutelage.memory.pom import PersistentObjectMemory, feature_frame
@@ -154,8 +155,18 @@ class Grasp(AttractorPrimitive):
         return float(np.linalg.norm(gap)) < self.reach_tolerance
 
 
+#: [m/s^2] how hard a carried object with another standing loose on it is accelerated. A
+#: slim object in a shallow cup tips at about g * radius / height of its centre of mass
+#: (3 m/s^2 for the candle); this keeps a margin of three.
+LOADED_ACCELERATION = 1.0
+
+
 class CarryTo(AttractorPrimitive):
-    """Carry a held object upright so that its bottom passes through `points` (world, (3,) each)."""
+    """Carry a held object upright so that its bottom passes through `points` (world, (3,) each).
+
+    While other objects stand loose on it, its acceleration is bounded by
+    `LOADED_ACCELERATION`, so that they stay where they stand.
+    """
 
     def __init__(self, obj: str, points: list[np.ndarray], name: str | None = None, tolerance: float = 0.004) -> None:
         super().__init__()
@@ -167,9 +178,19 @@ class CarryTo(AttractorPrimitive):
     def plan(self, ctx: RobotContext) -> list[list[TaskGoal]]:
         bottom = Position(feature_frame(self.obj, "bottom"))
         upright = TaskGoal(Inclination(self.obj), UPRIGHT, tolerance=0.05, max_speed=0.8)
+        acceleration = LOADED_ACCELERATION if ctx.pom.resting_on(self.obj) else math.inf
         last = len(self.points) - 1
         return [
-            [TaskGoal(bottom, p, tolerance=self.tolerance if i == last else 0.01, max_speed=0.25 if i < last else 0.12), upright]
+            [
+                TaskGoal(
+                    bottom,
+                    p,
+                    tolerance=self.tolerance if i == last else 0.01,
+                    max_speed=0.25 if i < last else 0.12,
+                    max_acceleration=acceleration,
+                ),
+                upright,
+            ]
             for i, p in enumerate(self.points)
         ]
 
@@ -236,14 +257,20 @@ class Release(AttractorPrimitive):
     Every held object is held still in the world meanwhile: the released one until the
     arm has settled and the hand opens, the ones in other hands until the hand is back
     (so that what the released object rests on does not move under it). The hand then
-    backs away `retreat` metres along its palm normal, in the world frame.
+    backs away `retreat` metres along its palm normal, the reverse of its reach, and
+    slides `withdraw` metres back along itself (towards the wrist, level) while rising
+    `rise` metres, the palm still facing the same way: the hand is a flat plate whose
+    fingers reach past the object, and only a slide in its own plane takes them out of
+    the object's footprint without sweeping through it. The return to rest that follows
+    is a joint-space posture, which leaves collision avoidance no null space.
     """
 
     settle_time = 0.3
 
-    def __init__(self, side: str, onto: str = WORLD, retreat: float = 0.08) -> None:
+    def __init__(self, side: str, onto: str = WORLD, retreat: float = 0.08, withdraw: float = 0.12, rise: float = 0.03) -> None:
         super().__init__()
-        self.side, self.onto, self.retreat = side, onto, retreat
+        self.side, self.onto = side, onto
+        self.retreat, self.withdraw, self.rise = retreat, withdraw, rise
         self.name = f"release {side} hand onto {onto}"
         self.obj: str | None = None
         self._open_at: float | None = None
@@ -278,9 +305,12 @@ class Release(AttractorPrimitive):
     def plan(self, ctx: RobotContext) -> list[list[TaskGoal]]:
         grasp = ctx.pom.robot.description.hand(self.side).grasp_frame
         pose = ctx.pom.pose(grasp)
-        back = TaskGoal(Position(grasp), pose[:3, 3] - self.retreat * pose[:3, 2], tolerance=0.015)
+        backed = pose[:3, 3] - self.retreat * pose[:3, 2]
+        along = pose[:3, 0] * [1.0, 1.0, 0.0]  # the fingers' direction, level
+        out = backed - self.withdraw * along / np.linalg.norm(along) + [0.0, 0.0, self.rise]
         facing = Polar(grasp, (0, 0, 1))
-        return [[back, TaskGoal(facing, facing.value(ctx.pom.tree), tolerance=0.1, max_speed=1.0)]]
+        keep_facing = TaskGoal(facing, facing.value(ctx.pom.tree), tolerance=0.1, max_speed=1.0)
+        return [[TaskGoal(Position(grasp), point, tolerance=0.015), keep_facing] for point in (backed, out)]
 
     def finish(self, ctx: RobotContext) -> Status:
         status = super().finish(ctx)
@@ -292,16 +322,34 @@ class Release(AttractorPrimitive):
 
 
 class ReturnToRest(AttractorPrimitive):
-    """Bring the arms on `sides` back to the rest posture."""
+    """Bring the arms on `sides` back to the rest posture, passing above every object.
 
-    def __init__(self, sides: tuple[str, ...] = ("left", "right")) -> None:
+    A posture alone would leave collision avoidance no null space, and its joint-space
+    path swings the hands across the table. So each hand first rises straight up to
+    `clearance` metres above the highest object, then moves level to above its rest
+    position (both position tasks, avoidance acting in their null space), and only then
+    does the posture take the arms the last way down.
+    """
+
+    def __init__(self, sides: tuple[str, ...] = ("left", "right"), clearance: float = 0.08) -> None:
         super().__init__()
-        self.sides = sides
+        self.sides, self.clearance = sides, clearance
         self.name = "return to rest"
 
     def plan(self, ctx: RobotContext) -> list[list[TaskGoal]]:
         robot = ctx.pom.robot
         names = [j for side in self.sides for j in robot.description.hand(side).arm_joints]
         joints = [robot.joint_index(j) for j in names]
+        rest = robot.description.rest_vector(names)
+        q = np.array(ctx.controller.q)
+        q[joints] = rest
+        at_rest = Configuration.mirroring(ctx.pom.tree, q).tree
+        above = ctx.pom.highest_point() + self.clearance
+        grasps = [robot.description.hand(side).grasp_frame for side in self.sides]
+        up, over = [], []
+        for grasp in grasps:
+            now, home = ctx.pom.tree.position(grasp), at_rest.position(grasp)
+            up.append(TaskGoal(Position(grasp), [now[0], now[1], max(now[2], above)], tolerance=0.015))
+            over.append(TaskGoal(Position(grasp), [home[0], home[1], max(home[2], above)], tolerance=0.015))
         posture = Posture(joints, robot.nv, name=f"rest posture {'+'.join(self.sides)}")
-        return [[TaskGoal(posture, robot.description.rest_vector(names), tolerance=0.03, max_speed=1.5)]]
+        return [up, over, [TaskGoal(posture, rest, tolerance=0.03, max_speed=1.5)]]
