@@ -118,6 +118,23 @@ def test_attractor_converges_smoothly_within_its_speed_bound():
     assert attractor.settled(1e-3)
 
 
+def test_an_attractor_with_an_acceleration_bound_speeds_up_no_harder_and_still_arrives():
+    """25 cm at w = 4 starts at 4 m/s^2 unbounded; bounded to 1 m/s^2 it takes longer but gets there."""
+    task = Position("l_grasp")
+    free = Attractor(task, np.zeros(3), np.array([0.0, -0.25, 0.0]), omega=4.0, max_speed=0.25)
+    gentle = Attractor(task, np.zeros(3), np.array([0.0, -0.25, 0.0]), omega=4.0, max_speed=0.25, max_acceleration=1.0)
+    accelerations = {}
+    for name, attractor in (("free", free), ("gentle", gentle)):
+        velocities = []
+        for _ in range(600):
+            attractor.step(DT)
+            velocities.append(attractor.velocity.copy())
+        accelerations[name] = np.linalg.norm(np.diff(velocities, axis=0), axis=1).max() / DT
+        assert attractor.settled(1e-3)
+    assert accelerations["gentle"] <= 1.0 + 1e-9
+    assert accelerations["free"] > 3.0, "without the bound the start is hard (so the bound is what keeps it gentle)"
+
+
 def test_an_orientation_attractor_moves_its_reference_along_the_geodesic():
     """The reference turns about one fixed axis from start to target (steps taken on the rotation group)."""
     task = Orientation("l_hand")

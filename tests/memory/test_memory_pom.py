@@ -61,6 +61,18 @@ def test_release_onto_another_object_makes_it_a_child(pom: PersistentObjectMemor
     np.testing.assert_allclose(pom.pose("red")[:3, 3], red[:3, 3] + [0.05, 0, 0], atol=1e-5)
 
 
+def test_what_rests_on_an_object_and_the_highest_point_of_all(pom: PersistentObjectMemory):
+    red_height, green_height = (pom.description(n).proxy.corners()[:, 2].max() for n in ("red", "green"))
+    assert pom.resting_on("green") == []
+    assert pom.highest_point() == pytest.approx(0.72 + max(red_height, green_height))
+    pom.attach("red", to="left")
+    pom.release("red", onto="green")
+    assert pom.resting_on("green") == ["red"] and pom.resting_on("red") == []
+    for k in range(30):  # the tracker sees red put on top of green; the filters settle on it
+        pom.observe("red", _pose(0.45, -0.1, 0.72 + green_height), 1.0 + 0.01 * k)
+    assert pom.highest_point() == pytest.approx(0.72 + green_height + red_height, abs=1e-3)
+
+
 def test_positions_are_filtered_median_then_low_pass(pom: PersistentObjectMemory):
     base = pom.pose("green")[:3, 3].copy()
     rng = np.random.default_rng(0)

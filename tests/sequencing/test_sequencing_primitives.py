@@ -11,12 +11,14 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from tutelage.description.objects import cylinder
+from tutelage.control.collision import CollisionAvoidance
+from tutelage.description.objects import candle_holder, cylinder
 from tutelage.description.robot import builtin_humanoid
+from tutelage.kinematics.tasks import Position
 from tutelage.scenarios.scene import GREEN, RED, Table
 from tutelage.sequencing.kinematic import KinematicRobot
 from tutelage.sequencing.primitive import Parallel, RobotContext, Sequence, Status
-from tutelage.sequencing.scripted import Grasp, ReachPreGrasp, Release
+from tutelage.sequencing.scripted import LOADED_ACCELERATION, CarryTo, Grasp, ReachPreGrasp, Release, ReturnToRest
 
 ROBOT = builtin_humanoid()
 DT = 0.01  # the session's control period [s]
@@ -142,3 +144,51 @@ def test_releasing_with_a_hand_that_holds_nothing_fails_with_a_reason(held_by_ri
     assert not rig.controller.active, "nothing was set in motion"
     assert rig.pom.holder("red") == ("right" if held_by_right else None), "the body schema is unchanged"
     assert rig.hands.held["right"] == ("red" if held_by_right else None), "no hand was opened"
+
+
+def hand_distance(meter: CollisionAvoidance, rig: KinematicRobot, side: str, obj: str) -> float:
+    """Distance [m] between the hand on `side` and the bounding proxy of `obj`, at the commanded configuration."""
+    near = [p.distance for p in meter.proximities(rig.controller.configuration.tree) if {p.a.owner, p.b.owner} == {f"{side}_hand", obj}]
+    return min(near, default=np.inf)
+
+
+@pytest.mark.parametrize("withdraw", [True, False], ids=["as shipped", "posture only"])
+def test_after_a_release_the_hand_returns_with_a_margin_and_never_nearer_the_object(withdraw):
+    """The right hand lets go of a candlestick (its base 5 cm wide, a cup on an arm) and returns to rest.
+
+    The hand is a flat plate whose fingers reach past what it held. Backing off along
+    the palm normal and then taking the rest posture passes the candlestick's bounds at
+    about 1.2 cm, which the servos' lag closed in the simulator: the hand caught it under
+    its arm and dragged it off the table. As shipped, the hand slides out along itself,
+    rises above everything and only then takes the rest posture.
+    """
+    x, y = REACHABLE["green"]
+    rig = KinematicRobot(ROBOT, {"holder": candle_holder()}, {"holder": upright(x, y)}, dt=DT)
+    grasp = Sequence("grasp holder", [ReachPreGrasp("right", "holder"), Grasp("right", "holder")])
+    assert rig.run(grasp, max_time=12.0) is Status.DONE, grasp.failure
+    release, back = Release("right"), ReturnToRest(("right",))
+    if not withdraw:
+        release.withdraw = release.rise = 0.0
+        back.plan = lambda ctx: ReturnToRest.plan(back, ctx)[-1:]
+    assert rig.run(release, max_time=10.0) is Status.DONE, release.failure
+    meter = CollisionAvoidance(rig.pom, activation=0.5)
+    start = hand_distance(meter, rig, "right", "holder")
+    distances = []
+    assert rig.run(back, max_time=15.0, each=lambda: distances.append(hand_distance(meter, rig, "right", "holder"))) is Status.DONE
+    arm = ROBOT.hand("right").arm_joints
+    np.testing.assert_allclose(rig.controller.q[[rig.pom.robot.joint_index(j) for j in arm]], ROBOT.rest_vector(arm), atol=0.03)
+    if withdraw:
+        assert min(distances) > 0.025 and min(distances) > start - 0.002, (start, min(distances))
+    else:
+        assert min(distances) < 0.015, "the posture alone passes close (else this test could not fail)"
+
+
+def test_carrying_an_object_with_another_loose_on_it_accelerates_gently():
+    rig = robot_at(REACHABLE)
+    rig.hold("green", "right")
+    carry = CarryTo("green", [np.array([0.44, 0.0, TABLE + 0.05])])
+    assert {goal.max_acceleration for goal in carry.plan(rig.ctx)[0]} == {np.inf}
+    rig.pom.attach("red", to="left")
+    rig.pom.release("red", onto="green")
+    bottom = next(goal for goal in carry.plan(rig.ctx)[0] if goal.task.key == Position("green.bottom").key)
+    assert bottom.max_acceleration == LOADED_ACCELERATION
