@@ -20,7 +20,8 @@ from tutelage.learning.skill import LearnedSkill
 from tutelage.memory.pom import feature_frame
 from tutelage.sequencing.learned import LearnedMovement
 from tutelage.sequencing.kinematic import KinematicRobot
-from tutelage.sequencing.primitive import Status
+from tutelage.sequencing.primitive import Sequence, Status
+from tutelage.sequencing.scripted import Grasp, Lift, ReachPreGrasp
 
 SPACES = ["L1.bottom@L2.top", "L2.top@L1.bottom"]
 
@@ -156,3 +157,21 @@ def test_a_missing_linked_object_fails_with_a_reason(make_rig, stacking_skill, l
     assert rig.run(movement, max_time=1.0) is Status.FAILED
     assert movement.failure == f"{movement.name}: no object is linked as {missing}"
     assert rig.controller.active == {}
+
+
+def test_held_in_both_hands_l2_keeps_its_place_in_either_space_of_the_mirror_pair(make_rig, skill):
+    """Fig. 8b: the right hand holds green (L2) still and the left brings red (L1) onto it.
+
+    Which object stays must not depend on the mirror: held still, L1 would need L2's top
+    to come down to it, in the simulator past the table.
+    """
+    rig = make_rig()
+    rig.pick_up("red")
+    right = Sequence("pick up green", [ReachPreGrasp("right", "green"), Grasp("right", "green"), Lift("green", 0.06)])
+    assert rig.run(right, max_time=20.0) is Status.DONE, right.failure
+    rig.pom.bind({"L1": "red", "L2": "green"})
+    green, red = (rig.pom.pose(feature_frame(n, "bottom"))[:3, 3].copy() for n in ("green", "red"))
+    movement = LearnedMovement(skill)
+    assert rig.run(movement, max_time=30.0) is Status.DONE, movement.failure
+    assert np.linalg.norm(rig.pom.pose("green.bottom")[:3, 3] - green) < 0.01
+    assert np.linalg.norm(rig.pom.pose("red.bottom")[:3, 3] - red) > 0.1

@@ -54,6 +54,11 @@ MAX_POWER = 4.0
 """The largest power of the fade (a robot starting four or more spreads out)."""
 OMEGA = 10.0
 """[1/s] the natural frequency of the task's attractor (it settles in about half a second)."""
+STEADY_ROLE = "L2"
+"""Held in both hands, the object linked as this keeps its place and the other comes to it
+(Fig. 8b). A role, not the space's frame object: both spaces of a mirror pair must move the
+same object, and holding L1 (the one lifted higher) still would send L2's top down past
+the table to meet it."""
 
 
 Optimiser = Callable[["LearnedMovement", RobotContext], OptimisedMovement]
@@ -149,7 +154,7 @@ class LearnedMovement(Primitive):
         self.duration = skill.duration * self.stretch
 
     def _keep_upright(self, ctx: RobotContext) -> list[tuple[Task, np.ndarray, float]]:
-        """Both objects stay upright; an object held in the other hand also keeps its place (Fig. 8b).
+        """Both objects stay upright; held in both hands, `STEADY_ROLE`'s object also keeps its place (Fig. 8b).
 
         Optimised, upright is the smooth `Tilt` (the rollout must be differentiable),
         else the `Inclination` angle.
@@ -159,8 +164,7 @@ class LearnedMovement(Primitive):
             if ctx.pom.holder(obj) is not None:
                 keep.append((Tilt(obj), np.zeros(2), 1.0) if self.optimisation else (Inclination(obj), UPRIGHT, 1.0))
         if all(ctx.pom.holder(obj) is not None for obj in self.objects.values()):
-            frame_object = self.objects[self.space.frame_object]
-            bottom = Position(feature_frame(frame_object, "bottom"))
+            bottom = Position(feature_frame(self.objects[STEADY_ROLE], "bottom"))
             keep.append((bottom, ctx.pom.pose(bottom.frame)[:3, 3].copy(), 0.3))
         return keep
 
