@@ -3,8 +3,15 @@
 import numpy as np
 import pytest
 
+from tutelage.architecture.session import table_element
+from tutelage.description.robot import builtin_humanoid
 from tutelage.learning import synthetic
-from tutelage.sequencing.learner import SkillLearner, mirror_space
+from tutelage.memory.pom import PersistentObjectMemory
+from tutelage.memory.short_term import ShortTermMemory
+from tutelage.scenarios.scene import Table, stacking_scene
+from tutelage.sequencing.learner import NotADemonstration, SkillLearner, demonstration_from_memory, mirror_space
+
+ROBOT = builtin_humanoid()
 
 STACKING_PAIR = {"L1.bottom@L2.top", "L2.top@L1.bottom"}
 
@@ -39,3 +46,35 @@ def test_mirror_of_a_space():
     assert mirror_space("L1.bottom@L2.top") == "L2.top@L1.bottom"
     with pytest.raises(ValueError):
         SkillLearner("x", task_space="L1.side@L2.top")
+
+
+@pytest.mark.parametrize("end, verdict", [
+    ((0.45, -0.10, 0.10), "stacked"),  # on green's top (green is 10 cm tall)
+    ((0.45, 0.05, 0.0), "beside"),  # on the table: a bad demonstration, but a demonstration
+    ((0.45, -0.10, 0.15), "in the air"),  # held 5 cm above green, as at the turn of a shake
+])
+def test_a_demonstration_ends_with_the_moved_object_standing_on_something(end, verdict):
+    table = Table()
+    pom = PersistentObjectMemory(ROBOT, known_objects=stacking_scene(0).objects, static=[table_element(table)])
+    memory = ShortTermMemory()
+    start, stop = np.array([0.45, 0.2, 0.0]), np.array(end)
+    for k in range(150):  # 2 s of carrying, then 1 s holding still (the filters settle)
+        s = min(k / 100, 1.0)
+        where = start + s * (stop - start) + [0.0, 0.0, 0.08 * np.sin(np.pi * s)]
+        t = 0.02 * k
+        pom.set_joint_positions(pom.tree.q, t)
+        pom.observe("red", pose_at(*where[:2], table.height + where[2]), t)
+        pom.observe("green", pose_at(0.45, -0.10, table.height), t)
+        pom.bind({"L1": "red", "L2": "green"})
+        memory.record(pom)
+    if verdict == "in the air":
+        with pytest.raises(NotADemonstration, match="d: red ended in the air, 5.0 cm from anything it could stand on"):
+            demonstration_from_memory(memory, pom, 0.0, 2.98, "red", "d")
+    else:
+        assert demonstration_from_memory(memory, pom, 0.0, 2.98, "red", "d").label == "d"
+
+
+def pose_at(x: float, y: float, z: float) -> np.ndarray:
+    pose = np.eye(4)
+    pose[:3, 3] = [x, y, z]
+    return pose

@@ -42,17 +42,11 @@ MAX_TIME = 400.0
 """[s] of simulated time the whole session may take."""
 
 
-CANDLE_SHIFT = 0.06
-"""[m] the candle stands this much further left (+y) than cyan. Where cyan stands, the
-online segmentation cut the tutor's shake of the thin candle into pieces (seed 0), and
-the first ended with the candle in the air 5 cm from where it began: a "demonstration"."""
-
-
 def with_candle(scene: SceneDescription, seed: int) -> SceneDescription:
-    """The scene with a candle and a candle holder where the two new objects stood (the candle a little left)."""
+    """The scene with a candle and a candle holder where the two new objects stood."""
     regions = {name: Region((p.x, p.x), (p.y, p.y)) for name, p in scene.placements.items() if name not in NEW_OBJECTS}
     top, bottom = (scene.placements[n] for n in NEW_OBJECTS)
-    regions["candle"] = Region((top.x, top.x), (top.y + CANDLE_SHIFT, top.y + CANDLE_SHIFT))
+    regions["candle"] = Region((top.x, top.x), (top.y, top.y))
     regions["holder"] = Region((bottom.x, bottom.x), (bottom.y, bottom.y))
     objects = [o for n, o in scene.objects.items() if n not in NEW_OBJECTS] + [candle(), candle_holder()]
     placed = place(objects, regions, seed, scene.table, min_gap=0.0)
