@@ -13,8 +13,10 @@ import pytest
 from tutelage.description.robot import builtin_humanoid
 from tutelage.kinematics.configuration import Configuration
 from tutelage.kinematics.ik import Goal, NullSpaceIK
-from tutelage.kinematics.tasks import Gaze, GazeKey, Inclination, Orientation, Polar, Position, Posture, Tilt
+from tutelage.kinematics.tasks import Gaze, GazeKey, Inclination, Orientation, Polar, Position, Posture, Tilt, ViewedAngle
 from tutelage.kinematics.tree import WORLD, KinematicTree, RobotKinematics
+from tutelage.learning.demonstration import FEATURE_POINTS, Demonstration, ObjectTrack
+from tutelage.learning.task_space_pool import TaskSpace, project
 
 
 def _offset(x: float, y: float, z: float, yaw: float = 0.3) -> np.ndarray:
@@ -67,6 +69,8 @@ TASKS = {
     "tilt both moving": lambda t: Tilt("cup", (0, 0, 1), relative_to="saucer"),
     "tilt against world z": lambda t: Tilt("saucer", (1, 0, 0)),
     "polar both moving": lambda t: Polar("cup", (1, 0, 0), relative_to="saucer"),
+    "viewed angle both moving": lambda t: ViewedAngle("cup", relative_to="saucer"),
+    "viewed angle against the world, along another axis": lambda t: ViewedAngle("saucer", view_axis=(0.6, 0.8, 0.0)),
     "orientation 3d both moving": lambda t: Orientation("cup", relative_to="saucer"),
     "orientation in world": lambda t: Orientation("l_hand"),
     "posture": lambda t: Posture([2, 5, 11], t.robot.nv),
@@ -83,6 +87,23 @@ def test_jacobian_matches_finite_differences(tree: KinematicTree, name: str) -> 
         numeric = _numeric_jacobian(task, tree, q)
         assert analytic.shape == (task.dim, tree.robot.nv)
         np.testing.assert_allclose(analytic, numeric, atol=2e-6, rtol=1e-5, err_msg=name)
+
+
+def test_the_viewed_angle_is_the_angle_space_the_pool_learns_in(tree: KinematicTree) -> None:
+    """The robot reproduces in the coordinates it learned in: `L1.angle@L2` of the task-space pool."""
+    space = TaskSpace.parse("L1.angle@L2")
+    task = ViewedAngle("cup", relative_to="saucer")
+    values, poses = [], {"cup": [], "saucer": []}
+    for q in _configurations(tree, count=6):
+        tree.update(q)
+        values.append(task.value(tree)[0])
+        for name in poses:
+            poses[name].append(tree.pose(name))
+    tracks = [ObjectTrack(np.array(p)[:, :3, 3], np.array(p)[:, :3, :3], {f: np.zeros(3) for f in FEATURE_POINTS})
+              for p in poses.values()]
+    learned = project(Demonstration(np.arange(6.0), tracks[0], tracks[1], "pose by pose"), space)[:, 0]
+    np.testing.assert_allclose(np.angle(np.exp(1j * (learned - values))), 0.0, atol=1e-9)
+    assert np.ptp(values) > 0.5, "the configurations tilt the cup differently (else the check is empty)"
 
 
 def test_relative_jacobian_needs_the_rotation_term(tree: KinematicTree) -> None:

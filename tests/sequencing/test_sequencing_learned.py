@@ -11,12 +11,16 @@ primitive.
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import numpy as np
 import pytest
 
 from tutelage.learning.skill import LearnedSkill
+from tutelage.learning.skill_learning import learn_skill
+from tutelage.learning.synthetic import pouring_demonstrations
+from tutelage.learning.task_space_pool import CAMERA_AXIS
 from tutelage.memory.pom import feature_frame
 from tutelage.sequencing.learned import LearnedMovement
 from tutelage.sequencing.kinematic import KinematicRobot
@@ -175,3 +179,52 @@ def test_held_in_both_hands_l2_keeps_its_place_in_either_space_of_the_mirror_pai
     assert rig.run(movement, max_time=30.0) is Status.DONE, movement.failure
     assert np.linalg.norm(rig.pom.pose("green.bottom")[:3, 3] - green) < 0.01
     assert np.linalg.norm(rig.pom.pose("red.bottom")[:3, 3] - red) > 0.1
+
+
+@functools.cache
+def pouring_skill() -> LearnedSkill:
+    """A pouring skill learned from five synthetic pours, the angle space selected and modelled too."""
+    return learn_skill(pouring_demonstrations(5, np.random.default_rng(0)), name="pouring", include_angle=True)
+
+
+def test_a_skill_with_an_angle_model_tips_the_object_as_the_demonstrations_did(make_rig):
+    """Red in the left hand is the bottle, green on the table the glass: red is tipped and brought back.
+
+    The angle `L1.angle@L2` is tracked beside the position; red is not kept upright but
+    kept tipping in the plane the camera sees.
+    """
+    skill = pouring_skill()
+    assert skill.orientation is not None and skill.orientation.task_space == "L1.angle@L2"
+    rig = make_rig()
+    rig.pick_up("red")
+    rig.pom.bind({"L1": "red", "L2": "green"})
+    movement = LearnedMovement(skill)
+    began, angles, misses, out_of_view = rig.ctx.time, [], [], []
+
+    def track() -> None:
+        tree = rig.controller.configuration.tree
+        angles.append(movement.angle.value(tree)[0])
+        misses.append(np.linalg.norm(movement.task.value(tree) - movement.target_at(rig.ctx.time - began)[0]))
+        out_of_view.append(abs(tree.pose("red")[:3, 2] @ CAMERA_AXIS))
+
+    assert rig.run(movement, max_time=40.0, each=track) is Status.DONE, movement.failure
+    demonstrated = skill.reproduce_angle().means[:, 0]
+    tipped = int(np.argmax(angles))
+    assert angles[tipped] == pytest.approx(demonstrated.max(), abs=0.1), "tipped as far as the demonstrations"
+    assert abs(angles[-1] - demonstrated[-1]) < 0.05, "and back"
+    assert max(misses) < 0.025, "the position followed its target all the while"
+    assert max(out_of_view) < 0.05, "red tipped in the plane the camera sees, as the angle is defined"
+
+
+def test_optimising_a_movement_with_an_angle_model_fails_with_a_reason(make_rig):
+    rig = make_rig()
+    rig.pom.bind({"L1": "red", "L2": "green"})
+    movement = LearnedMovement(pouring_skill(), optimisation=lambda movement, ctx: None)
+    assert rig.run(movement, max_time=1.0) is Status.FAILED
+    assert movement.failure == f"{movement.name}: optimising a movement with an angle model is not built yet"
+    assert rig.controller.active == {}
+
+
+def test_a_skill_without_an_angle_model_says_so_when_asked_for_its_angle(skill):
+    with pytest.raises(ValueError, match="skill 'stacking' has no angle model"):
+        skill.reproduce_angle()

@@ -77,6 +77,15 @@ class TiltKey(TaskKey):
 
 
 @dataclass(frozen=True)
+class ViewedAngleKey(TaskKey):
+    """A `ViewedAngle`: its frame, reference frame and the world axis it is seen along."""
+
+    frame: str
+    relative_to: str
+    view_axis: tuple[float, float, float]
+
+
+@dataclass(frozen=True)
 class PolarKey(TaskKey):
     """A `Polar` direction: its frame and unit axis, and the reference frame."""
 
@@ -265,6 +274,46 @@ class Tilt(Task):
         to_ref = tree.pose(self.relative_to)[:3, :3].T
         dw = _relative_angular(tree, self.frame, self.relative_to)
         return (to_ref @ a)[:2], -(to_ref @ skew(a))[:2] @ dw
+
+
+class ViewedAngle(Task):
+    """1-D: the signed angle [rad] from `relative_to`'s up axis to `frame`'s, seen along a world axis.
+
+    Both up axes (local z) are projected onto the plane normal to `view_axis` (the
+    camera's viewing axis); x = atan2(a . (w x u), w . u) with u, w the projections of
+    `frame`'s and `relative_to`'s up axes. It is the angle space `L1.angle@L2` of the
+    task-space pool (`tutelage.learning.task_space_pool`): the tilt a camera sees, as
+    when a bottle is tipped over a glass. With s, c the two arguments of atan2,
+    J = [(c (a x w) - s w)^T J_u + (c (u x a) - s u)^T J_w] / (s^2 + c^2), where
+    J_u = -P [z_f]x J_Rf and J_w = -P [z_r]x J_Rr, P = I - a a^T.
+    """
+
+    def __init__(self, frame: str, relative_to: str = WORLD, view_axis: tuple[float, float, float] = (1, 0, 0)) -> None:
+        self.frame, self.relative_to = frame, relative_to
+        self.view_axis = _unit(view_axis)
+        self.dim = 1
+        self.periodic = np.ones(1, dtype=bool)
+        self.wraps = True
+        self.name = f"{frame}.angle@{relative_to}"
+        self.key = ViewedAngleKey(frame, relative_to, _axis_key(self.view_axis))
+
+    def frames(self) -> tuple[str, ...]:
+        return (self.frame, self.relative_to)
+
+    def evaluate(self, tree: KinematicTree) -> tuple[np.ndarray, np.ndarray]:
+        a = self.view_axis
+        project = np.eye(3) - np.outer(a, a)
+        up, reference_up = tree.pose(self.frame)[:3, 2], tree.pose(self.relative_to)[:3, 2]
+        u, w = project @ up, project @ reference_up
+        s, c = float(a @ cross(w, u)), float(w @ u)
+        norm2 = s * s + c * c
+        value = np.array([math.atan2(s, c)])
+        if norm2 < 1e-12:  # an up axis along the view: the angle is undefined
+            return value, np.zeros((1, tree.robot.nv))
+        j_u = -project @ skew(up) @ tree.jacobian(self.frame)[3:]
+        j_w = -project @ skew(reference_up) @ tree.jacobian(self.relative_to)[3:]
+        row = ((c * cross(a, w) - s * w) @ j_u + (c * cross(u, a) - s * u) @ j_w) / norm2
+        return value, row[None, :]
 
 
 class Polar(Task):

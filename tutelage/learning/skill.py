@@ -95,6 +95,16 @@ class LearnedSkill:
         """GMR of the positional model: means (Q, 3) in the task frame, metres, covariances (Q, 3, 3)."""
         return regress(self.position.gmm, self.times() if times is None else times)
 
+    def reproduce_angle(self, times: np.ndarray | None = None) -> GaussianSeries:
+        """GMR of the angle model: means (Q, 1) [rad], covariances (Q, 1, 1).
+
+        Raises:
+            ValueError: if the skill has no angle model.
+        """
+        if self.orientation is None:
+            raise ValueError(f"skill {self.name!r} has no angle model (it was learned without include_angle)")
+        return regress(self.orientation.gmm, self.times() if times is None else times)
+
     def reproduce_in_world(
         self, frame_position: np.ndarray, frame_rotation: np.ndarray, frame_feature_point: np.ndarray
     ) -> GaussianSeries:

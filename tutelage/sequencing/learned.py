@@ -6,6 +6,10 @@ and L2 when the primitive starts (roles, never names). Through the body schema t
 same task works one-handed (the frame object stands on the table) and bimanually
 (both objects hang from the hands): the IK moves whatever chains carry the two frames.
 
+A skill with an angle model (`L1.angle@L2`, footnote 1: the tilt a camera sees, as of a
+bottle over a glass) is tracked in that space too, by a `ViewedAngle` task beside the
+position; its object is then not kept upright but only kept tilting in the view's plane.
+
 Tracking is time-indexed: at time t of the movement the target is the GMR mean mu(t),
 weighted per axis by the GMR's spread, W_t ~ Sigma_t^-1 (eq. 10, its diagonal): where
 the demonstrations agreed the robot follows tightly, where they varied it may deviate.
@@ -41,9 +45,10 @@ import numpy as np
 
 from tutelage.control.movement_optimisation import OptimisedMovement
 from tutelage.control.rollout import interpolation_basis
-from tutelage.kinematics.tasks import Inclination, Position, Task, Tilt
+from tutelage.kinematics.tasks import Inclination, Position, Task, Tilt, ViewedAngle
+from tutelage.learning.gmr import GaussianSeries
 from tutelage.learning.skill import LearnedSkill
-from tutelage.learning.task_space_pool import TaskSpace
+from tutelage.learning.task_space_pool import CAMERA_AXIS, TaskSpace
 from tutelage.memory.pom import feature_frame
 from tutelage.sequencing.primitive import Primitive, RobotContext, Status
 
@@ -54,6 +59,12 @@ MAX_POWER = 4.0
 """The largest power of the fade (a robot starting four or more spreads out)."""
 OMEGA = 10.0
 """[1/s] the natural frequency of the task's attractor (it settles in about half a second)."""
+ANGLE_TOLERANCE = 0.05
+"""[rad] of the final angle."""
+MAX_ANGLE_SPEED = 1.0
+"""[rad/s] the fastest the angle target may turn; a faster skill is stretched in time."""
+IN_VIEW_PLANE = np.array([np.pi / 2])
+"""The tilting object's up axis stays at right angles to the viewing axis."""
 STEADY_ROLE = "L2"
 """Held in both hands, the object linked as this keeps its place and the other comes to it
 (Fig. 8b). A role, not the space's frame object: both spaces of a mirror pair must move the
@@ -95,6 +106,7 @@ class LearnedMovement(Primitive):
         self.name = f"learned {skill.name} in {skill.task_space}"
         self.objects: dict[str, str] = {}
         self.task: Position | None = None
+        self.angle: ViewedAngle | None = None
         self.keep: list[tuple[Task, np.ndarray, float]] = []
         self._start = 0.0
 
@@ -113,7 +125,16 @@ class LearnedMovement(Primitive):
         point = feature_frame(self.objects[self.space.point_object], self.space.point_feature)
         frame = feature_frame(self.objects[self.space.frame_object], self.space.frame_feature)
         self.task = Position(point, relative_to=frame)
-        self._plan(self.task.value(ctx.pom.tree))
+        if self.skill.orientation is not None:
+            if self.optimisation is not None:
+                self.task = None
+                self.failure = f"{self.name}: optimising a movement with an angle model is not built yet"
+                return False
+            angle_space = TaskSpace.parse(self.skill.orientation.task_space)
+            self.objects |= {role: linked[role] for role in (angle_space.point_object, angle_space.frame_object)}
+            self.angle = ViewedAngle(self.objects[angle_space.point_object], self.objects[angle_space.frame_object],
+                                     CAMERA_AXIS)
+        self._plan(ctx)
         self.keep = self._keep_upright(ctx)
         return True
 
@@ -133,11 +154,26 @@ class LearnedMovement(Primitive):
                     + ", ".join(f"{term} {before[term]:.3g} -> {after[term]:.3g}" for term in before))
         self._start = ctx.time
 
-    def _plan(self, x0: np.ndarray) -> None:
-        """The target x*(t) (Q, 3) and weights (Q, 3) on the skill's time base, stretched to be reachable."""
+    def _plan(self, ctx: RobotContext) -> None:
+        """The targets x*(t) (Q, 3) and weights (Q, 3) on the skill's time base, stretched to be reachable.
+
+        With an angle model also the angle's, `angle_targets` (Q, 1) and `angle_weights` (Q, 1).
+        """
         skill = self.skill
-        series = skill.reproduce()
-        axis_spread = np.sqrt(np.einsum("tii->ti", series.covariances))  # (Q, 3)
+        period = skill.duration / (skill.time_steps - 1)
+        self.targets, self.weights = self._faded(skill.reproduce(), self.task.value(ctx.pom.tree))
+        speed = np.linalg.norm(np.diff(self.targets, axis=0), axis=1) / period
+        self.stretch = max(1.0, float(speed.max()) / self.max_speed)
+        if self.angle is not None:
+            angle = self.angle.value(ctx.pom.tree)
+            self.angle_targets, self.angle_weights = self._faded(skill.reproduce_angle(), angle)
+            turn = np.abs(np.diff(self.angle_targets[:, 0])) / period
+            self.stretch = max(self.stretch, float(turn.max()) / MAX_ANGLE_SPEED)
+        self.duration = skill.duration * self.stretch
+
+    def _faded(self, series: GaussianSeries, x0: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The GMR means (Q, D) with the start offset x0 - mu(0) faded out by the spread, and the weights (Q, D)."""
+        axis_spread = np.sqrt(np.einsum("tii->ti", series.covariances))  # (Q, D)
         shrinks = axis_spread[0] - axis_spread[-1]
         narrows = shrinks > SPREAD_FLOOR
         by_spread = (axis_spread - axis_spread[-1]) / np.where(narrows, shrinks, 1.0)
@@ -146,12 +182,8 @@ class LearnedMovement(Primitive):
         fade = np.minimum.accumulate(np.clip(fade, 0.0, 1.0), axis=0)
         offset = x0 - series.means[0]
         power = np.clip(np.abs(offset) / np.where(narrows, shrinks, np.inf), 1.0, MAX_POWER)
-        self.targets = series.means + fade**power * offset
-        self.weights = np.clip(axis_spread.min() / axis_spread, self.min_weight, 1.0)
-        step = np.diff(self.targets, axis=0)
-        speed = np.linalg.norm(step, axis=1) / (skill.duration / (skill.time_steps - 1))
-        self.stretch = max(1.0, float(speed.max()) / self.max_speed)
-        self.duration = skill.duration * self.stretch
+        weights = np.clip(axis_spread.min() / axis_spread, self.min_weight, 1.0)
+        return series.means + fade**power * offset, weights
 
     def _keep_upright(self, ctx: RobotContext) -> list[tuple[Task, np.ndarray, float]]:
         """Both objects stay upright; held in both hands, `STEADY_ROLE`'s object also keeps its place (Fig. 8b).
@@ -160,8 +192,13 @@ class LearnedMovement(Primitive):
         else the `Inclination` angle.
         """
         keep: list[tuple[Task, np.ndarray, float]] = []
-        for obj in self.objects.values():
-            if ctx.pom.holder(obj) is not None:
+        tilting = None if self.angle is None else self.angle.frame
+        for obj in dict.fromkeys(self.objects.values()):
+            if ctx.pom.holder(obj) is None:
+                continue
+            if obj == tilting:
+                keep.append((Inclination(obj, reference_axis=tuple(CAMERA_AXIS)), IN_VIEW_PLANE, 1.0))
+            else:
                 keep.append((Tilt(obj), np.zeros(2), 1.0) if self.optimisation else (Inclination(obj), UPRIGHT, 1.0))
         if all(ctx.pom.holder(obj) is not None for obj in self.objects.values()):
             bottom = Position(feature_frame(self.objects[STEADY_ROLE], "bottom"))
@@ -173,13 +210,21 @@ class LearnedMovement(Primitive):
 
         Optimised, x*(t) is the attractor vectors interpolated between their knots.
         """
-        u = min(max(t / self.duration, 0.0), 1.0) * (len(self.targets) - 1)
-        i = min(int(u), len(self.targets) - 2)
-        a = u - i
-        weights = (1 - a) * self.weights[i] + a * self.weights[i + 1]
+        weights = self._interpolate(self.weights, t)
         if self.optimised is not None:
             return interpolation_basis(self.optimised.knots, np.array([t]))[0] @ self.optimised.attractors, weights
-        return (1 - a) * self.targets[i] + a * self.targets[i + 1], weights
+        return self._interpolate(self.targets, t), weights
+
+    def angle_target_at(self, t: float) -> tuple[np.ndarray, np.ndarray]:
+        """The angle's target (1,) [rad] and weight (1,) at movement time t [s] (clamped to the end)."""
+        return self._interpolate(self.angle_targets, t), self._interpolate(self.angle_weights, t)
+
+    def _interpolate(self, series: np.ndarray, t: float) -> np.ndarray:
+        """Row of `series` (Q, D) at movement time t [s], linear between the skill's time steps, shape (D,)."""
+        u = min(max(t / self.duration, 0.0), 1.0) * (len(series) - 1)
+        i = min(int(u), len(series) - 2)
+        a = u - i
+        return (1 - a) * series[i] + a * series[i + 1]
 
     def tick(self, ctx: RobotContext) -> Status:
         if self.task is None:
@@ -191,11 +236,15 @@ class LearnedMovement(Primitive):
         # smoothness term keeps them moderate), so they run with a loose one.
         max_speed = 2.0 * self.max_speed if self.optimised is None else 1.0
         controller.pursue(self.task, target, weight=weights, tolerance=self.tolerance, omega=OMEGA, max_speed=max_speed)
+        if self.angle is not None:
+            angle, weight = self.angle_target_at(t)
+            controller.pursue(self.angle, angle, weight=weight, tolerance=ANGLE_TOLERANCE, omega=OMEGA,
+                              max_speed=2.0 * MAX_ANGLE_SPEED)
         for task, value, weight in self.keep:
             controller.pursue(task, value, weight=weight, tolerance=0.05, max_speed=0.8)
         if t < self.duration:
             return Status.RUNNING
-        if controller.converged(self.task.key):
+        if controller.converged(self.task.key) and (self.angle is None or controller.converged(self.angle.key)):
             self.stop(ctx)
             return Status.DONE
         if t > self.duration + self.timeout:
@@ -208,4 +257,5 @@ class LearnedMovement(Primitive):
         """Drop the primitive's tasks (leaving its state, or done); the objects stay held."""
         if self.task is not None:
             # The two objects stay exempt from collision avoidance: they now touch, as they should.
-            ctx.controller.drop(self.task.key, *(task.key for task, _, _ in self.keep))
+            angle = () if self.angle is None else (self.angle.key,)
+            ctx.controller.drop(self.task.key, *angle, *(task.key for task, _, _ in self.keep))
