@@ -103,8 +103,17 @@ def test_an_unknown_sequence_lists_the_known_ones(memory):
 
 
 def test_an_unknown_shipped_task_names_the_file(memory):
-    with pytest.raises(SequenceFileError, match="juggling.toml.*shipped: stacking"):
+    with pytest.raises(SequenceFileError, match="juggling.toml.*shipped: pouring, stacking"):
         shipped_sequence_file("juggling")
+
+
+def test_the_shipped_pouring_needs_a_skill_with_an_angle_model():
+    """Pouring (Sect. 6.2): the bottle L1 in the left hand, its skill slot asks for the angle space too."""
+    pouring = ProceduralMemory.shipped("pouring")
+    assert list(pouring.sequences) == ["pouring"]
+    assert pouring.fill("pouring", _skill("L1.top@L2.top", angle="L1.angle@L2")).skill.orientation is not None
+    with pytest.raises(SkillDoesNotFit, match="'stacking'.*pouring.*orientation"):
+        pouring.fill("pouring", _skill("L1.top@L2.top"))
 
 
 @pytest.mark.parametrize(

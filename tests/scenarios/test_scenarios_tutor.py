@@ -7,9 +7,9 @@ from tutelage.description.robot import builtin_humanoid
 from tutelage.description.tutor import builtin_tutor
 from tutelage.scenarios import gestures as g
 from tutelage.scenarios.scene import attention_scene, pouring_scene, stacking_scene
-from tutelage.scenarios.tutor import ScriptedTutor
-from tutelage.scenarios.tutor_script import ScriptError, TutorScript, load_script, script_from_dict
-from tutelage.scenarios.world import World
+from tutelage.scenarios.tutor import ScriptedTutor, TutorError
+from tutelage.scenarios.tutor_script import SHIPPED_SCRIPTS, ScriptError, TutorScript, load_script, script_from_dict
+from tutelage.scenarios.world import World, grain_name
 
 GOOD = """
 [scene]
@@ -153,3 +153,30 @@ def test_the_tutor_pours_grains_from_the_bottle_into_the_glass(seed):
     bottle = world.object_pose("bottle")
     assert bottle.rotation[2, 2] > np.cos(np.radians(5)) and np.hypot(*(bottle.position - home)[:2]) < 0.03
     assert world.grains_in("bottle") == 0 and world.grains_in("glass") >= 9, "9 or more of the 10 grains are in the glass"
+
+
+def test_the_world_refills_a_container_for_the_next_demonstration_and_says_so():
+    world = World(builtin_humanoid(), pouring_scene(0), tutor=builtin_tutor())
+    m, d = world.model, world.data
+    for i in range(10):  # the grains lie poured out on the table, in front of the glass
+        address = m.jnt_qposadr[m.body_jntadr[m.body(grain_name("bottle", i)).id]]
+        d.qpos[address : address + 3] = [0.35, -0.1 + 0.02 * i, world.scene.table.height + 0.01]
+    said = []
+    tutor = ScriptedTutor(world, [g.Refill("bottle"), g.Refill("glass")], 0, say=said.append)
+    with pytest.raises(TutorError, match="step 2 \\(refill\\): 'glass' held no grains at the start"):
+        while not tutor.done and world.time < 5:
+            tutor.step(world.time)
+            world.step()
+            assert world.grains_in("bottle") in (0, 10)
+    assert world.grains_in("bottle") == 10 and world.time > 1.0, "they settled inside during the first refill"
+    assert said == ["(the world) bottle is refilled: 10 grains put back into it"]
+
+
+def test_the_shipped_pouring_lesson_pours_five_times_with_the_world_refilling_after_each():
+    script = load_script(SHIPPED_SCRIPTS / "pouring.toml", 0)
+    kinds = [step.kind for step in script.steps]
+    pours = [i for i, kind in enumerate(kinds) if kind == "pour"]
+    refills = [i for i, kind in enumerate(kinds) if kind == "refill"]
+    assert len(pours) == len(refills) == kinds.count("raise_hand") == 5
+    assert all(pour < refill < after for pour, refill, after in zip(pours, refills, pours[1:] + [len(kinds)]))
+    assert script.scene.contents == {"bottle": 10}

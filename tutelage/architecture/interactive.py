@@ -105,6 +105,7 @@ class InteractiveSession:
         skill_name: the name under which the skill is learned and stored.
         skills: the skill memory's directory (a temporary one if None).
         task_space: force this space instead of selecting one (the ablation).
+        include_angle: also select and model an angle space (pouring, footnote 1).
         sensor, tracker, seed: how the robot sees, and the seed of noise and tutor.
         echo: called with every progress line.
     """
@@ -124,11 +125,12 @@ class InteractiveSession:
         seed: int = 0,
         echo: Callable[[str], None] | None = print,
         optimise: bool = False,
+        include_angle: bool = False,
     ) -> None:
         self.session = Session(robot, scene, echo=echo, tutor=tutor, gestures=gestures, sensor=sensor,
                                tracker=tracker, seed=seed)
         self.procedural = procedural
-        self.learner = SkillLearner(skill_name, task_space=task_space, seed=seed)
+        self.learner = SkillLearner(skill_name, task_space=task_space, include_angle=include_angle, seed=seed)
         self._temporary = tempfile.TemporaryDirectory(prefix="tutelage-skills-") if skills is None else None
         self.skill_memory = SkillMemory(skills if skills is not None else self._temporary.name)
         self.segmenter = OnlineSegmenter(

@@ -133,7 +133,7 @@ class Session:
         self.world = World(robot, scene, tutor=tutor)
         self.pom = PersistentObjectMemory(robot, known_objects=scene.objects, static=[table_element(scene.table)])
         self.encoders = JointEncoders(self.world, self.pom)
-        self.tutor = ScriptedTutor(self.world, gestures, seed) if gestures else None
+        self.tutor = ScriptedTutor(self.world, gestures, seed, say=lambda message: self.ctx.say(message)) if gestures else None
         dt = self.world.substeps * self.world.model.opt.timestep
         self.encoders.sense()
         head = robot.head

@@ -43,6 +43,13 @@ class Release:
 
 
 @dataclass(frozen=True)
+class Fill:
+    """On arrival, the world puts the grains of container `container` back into it (no hand does)."""
+
+    container: str
+
+
+@dataclass(frozen=True)
 class Free:
     """The hand's orientation is left to the body's posture."""
 
@@ -124,7 +131,7 @@ class Keyframe:
     hands: dict[str, np.ndarray | Above | Through] = field(default_factory=dict)
     orientations: dict[str, HandOrientation] = field(default_factory=dict)
     points: dict[str, np.ndarray] = field(default_factory=dict)
-    events: tuple[Grasp | Release, ...] = ()
+    events: tuple[Grasp | Release | Fill, ...] = ()
 
 
 class TutorView(Protocol):
@@ -610,6 +617,18 @@ class LowerHands(Gesture):
 
 
 @dataclass
+class Refill(Gesture):
+    """The world refills container `object` with its grains, then the tutor waits `seconds` while they settle."""
+
+    object: str
+    seconds: float = 1.0
+    kind = "refill"
+
+    def plan(self, view: TutorView, style: Style) -> list[Keyframe]:
+        return [Keyframe(0.05, events=(Fill(self.object),)), Keyframe(self.seconds)]
+
+
+@dataclass
 class Wait(Gesture):
     """Stay as you are for `seconds`."""
 
@@ -621,7 +640,7 @@ class Wait(Gesture):
 
 
 GESTURES: dict[str, type[Gesture]] = {
-    g.kind: g for g in (Tap, Shake, Point, Hide, Show, PickAndPlace, Move, Pour, RaiseHand, LowerHands, Wait)
+    g.kind: g for g in (Tap, Shake, Point, Hide, Show, PickAndPlace, Move, Pour, Refill, RaiseHand, LowerHands, Wait)
 }
 
 

@@ -11,6 +11,7 @@ robot's mind).
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
@@ -21,6 +22,7 @@ from tutelage.description.objects import ObjectDescription
 from tutelage.scenarios.gestures import (
     Above,
     Aligned,
+    Fill,
     Free,
     Gesture,
     Grasp,
@@ -114,10 +116,13 @@ class ScriptedTutor:
         world: a world with a tutor.
         gestures: the script, already checked.
         seed: seeds the human variability of every gesture.
+        say: told what the world does for the script (a refill), for the log.
     """
 
-    def __init__(self, world: World, gestures: list[Gesture], seed: int) -> None:
+    def __init__(self, world: World, gestures: list[Gesture], seed: int,
+                 say: Callable[[str], None] = lambda message: None) -> None:
         self.world = world
+        self.say = say
         self.body = TutorBody(world)
         self.targets = self.body.effectors()
         self.view = WorldView(world, self.body, self.targets)
@@ -243,6 +248,10 @@ class ScriptedTutor:
         world = self.world
         for event in frame.events:
             try:
+                if isinstance(event, Fill):
+                    count = world.refill(event.container)
+                    self.say(f"(the world) {event.container} is refilled: {count} grains put back into it")
+                    continue
                 if isinstance(event, Grasp):
                     world.tutor_grasp(event.side, event.obj)
                     palm = world.tutor_site_pose(self.body.description.arm(event.side).palm).matrix()

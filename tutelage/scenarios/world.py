@@ -270,6 +270,30 @@ class World:
         """World positions of every grain of the scene, shape (n, 3)."""
         return self.data.xpos[self._grains].reshape(-1, 3).copy()
 
+    def refill(self, container: str) -> int:
+        """Put the grains that started in `container` back into it, as a loose column; returns how many.
+
+        Nobody's hand does it: the world places them (between demonstrations, so that each
+        pour starts full). The container must stand upright.
+
+        Raises:
+            ValueError: for an object that held no grains, or a container that is not upright.
+        """
+        count = self.scene.contents.get(container, 0)
+        if count == 0:
+            raise ValueError(f"{container!r} held no grains at the start: there is nothing to refill it with")
+        pose = self.object_pose(container)
+        if pose.rotation[2, 2] < math.cos(math.radians(10.0)):
+            raise ValueError(f"{container!r} is not upright: it cannot be refilled")
+        m, d = self.model, self.data
+        for i, position in enumerate(grain_column(count, tuple(pose.position))):
+            joint = m.body_jntadr[m.body(grain_name(container, i)).id]
+            address, velocity = m.jnt_qposadr[joint], m.jnt_dofadr[joint]
+            d.qpos[address : address + 7] = [*position, 1.0, 0.0, 0.0, 0.0]
+            d.qvel[velocity : velocity + 6] = 0.0
+        mujoco.mj_forward(m, d)
+        return count
+
     def grains_in(self, container: str) -> int:
         """How many grains lie inside `container` (within its wall, between its floor and its top)."""
         pose = self.object_pose(container)
@@ -467,12 +491,17 @@ def _quat(rotation: np.ndarray) -> np.ndarray:
     return quat
 
 
+def grain_column(count: int, base: tuple[float, float, float]) -> list[list[float]]:
+    """World positions of `count` grains in a loose column on the axis of a container whose floor is at `base`."""
+    offset = 0.4 * GRAIN_RADIUS
+    rings = [(i % 3) * 2.0 * math.pi / 3.0 for i in range(count)]
+    return [[base[0] + offset * math.cos(ring), base[1] + offset * math.sin(ring), base[2] + 0.012 + 2.1 * GRAIN_RADIUS * i]
+            for i, ring in enumerate(rings)]
+
+
 def _add_grains(world: mujoco.MjsBody, container: str, count: int, base: tuple[float, float, float]) -> None:
     """`count` grains in a loose column on the axis of `container`, whose floor is at `base`; they settle inside."""
-    for i in range(count):
-        ring = (i % 3) * 2.0 * math.pi / 3.0
-        offset = 0.4 * GRAIN_RADIUS
-        position = [base[0] + offset * math.cos(ring), base[1] + offset * math.sin(ring), base[2] + 0.012 + 2.1 * GRAIN_RADIUS * i]
+    for i, position in enumerate(grain_column(count, base)):
         body = world.add_body(name=grain_name(container, i), pos=position)
         body.add_freejoint()
         # Stiff contacts (time constant 2 physics steps): with soft ones a falling grain sinks
