@@ -48,16 +48,17 @@ def test_mirror_of_a_space():
         SkillLearner("x", task_space="L1.side@L2.top")
 
 
-@pytest.mark.parametrize("end, verdict", [
-    ((0.45, -0.10, 0.10), "stacked"),  # on green's top (green is 10 cm tall)
-    ((0.45, 0.05, 0.0), "beside"),  # on the table: a bad demonstration, but a demonstration
-    ((0.45, -0.10, 0.15), "in the air"),  # held 5 cm above green, as at the turn of a shake
+@pytest.mark.parametrize("begin, end, verdict", [
+    ((0.45, 0.2, 0.0), (0.45, -0.10, 0.10), "stacked"),  # from the table onto green's top (green is 10 cm tall)
+    ((0.45, 0.2, 0.0), (0.45, 0.05, 0.0), "beside"),  # onto the table: a bad demonstration, but a demonstration
+    ((0.45, 0.2, 0.0), (0.45, -0.10, 0.15), "ended in the air"),  # held 5 cm above green, as at the turn of a shake
+    ((0.45, 0.2, 0.05), (0.45, -0.10, 0.10), "began in the air"),  # from mid-shake, 5 cm up, onto green
 ])
-def test_a_demonstration_ends_with_the_moved_object_standing_on_something(end, verdict):
+def test_a_demonstration_starts_and_ends_with_the_moved_object_standing_on_something(begin, end, verdict):
     table = Table()
     pom = PersistentObjectMemory(ROBOT, known_objects=stacking_scene(0).objects, static=[table_element(table)])
     memory = ShortTermMemory()
-    start, stop = np.array([0.45, 0.2, 0.0]), np.array(end)
+    start, stop = np.array(begin), np.array(end)
     for k in range(150):  # 2 s of carrying, then 1 s holding still (the filters settle)
         s = min(k / 100, 1.0)
         where = start + s * (stop - start) + [0.0, 0.0, 0.08 * np.sin(np.pi * s)]
@@ -67,8 +68,8 @@ def test_a_demonstration_ends_with_the_moved_object_standing_on_something(end, v
         pom.observe("green", pose_at(0.45, -0.10, table.height), t)
         pom.bind({"L1": "red", "L2": "green"})
         memory.record(pom)
-    if verdict == "in the air":
-        with pytest.raises(NotADemonstration, match="d: red ended in the air, 5.0 cm from anything it could stand on"):
+    if verdict.endswith("in the air"):
+        with pytest.raises(NotADemonstration, match=f"d: red {verdict}, 5.0 cm from anything it could stand on"):
             demonstration_from_memory(memory, pom, 0.0, 2.98, "red", "d")
     else:
         assert demonstration_from_memory(memory, pom, 0.0, 2.98, "red", "d").label == "d"

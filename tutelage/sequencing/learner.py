@@ -34,9 +34,9 @@ MIN_DISPLACEMENT = 0.05
 """[m] a demonstration moves L1 at least this far relative to L2 (a shake ends where it began)."""
 END_SPREAD = 0.01
 REST_GAP = 0.015
-"""[m] a demonstration ends with the moved object standing on something: its bottom at most
-this far from the top of the table or of an object under it (not held up in the air, as
-at the turn of a shake)."""
+"""[m] a demonstration starts and ends with the moved object standing on something: its
+bottom at most this far from the top of the table or of an object under it (not held up
+in the air, as at the turns of a shake)."""
 """[m] RMS spread of the demonstrations' end points (in the skill's space) above which the robot asks for more."""
 
 
@@ -81,20 +81,21 @@ def demonstration_from_memory(
     moved_by = float(np.linalg.norm(relation[-1] - relation[0]))
     if moved_by < MIN_DISPLACEMENT:
         raise NotADemonstration(f"{label}: {l1} ended {moved_by * 100:.1f} cm from where it began relative to {l2}")
-    gap = support_gap(window, pom, moved)
-    if gap > REST_GAP:
-        raise NotADemonstration(f"{label}: {moved} ended in the air, {gap * 100:.1f} cm from anything it could stand on")
+    for sample, when in ((0, "began"), (-1, "ended")):
+        gap = support_gap(window, pom, moved, sample)
+        if gap > REST_GAP:
+            raise NotADemonstration(f"{label}: {moved} {when} in the air, {gap * 100:.1f} cm from anything it could stand on")
     return demonstration
 
 
-def support_gap(window: Window, pom: PersistentObjectMemory, moved: str) -> float:
-    """[m] how far the bottom of `moved` ends from the nearest surface under it, at the window's end.
+def support_gap(window: Window, pom: PersistentObjectMemory, moved: str, sample: int = -1) -> float:
+    """[m] how far the bottom of `moved` is from the nearest surface under it, at the window's `sample`.
 
     The surfaces are the tops of the memory's static elements (the table) and the top
     feature points of the other objects in the window, each where it lies under the
     bottom (within the element's box, within the object's bounding radius); inf if none does.
     """
-    bottom = window.rotations[moved][-1] @ pom.description(moved).feature_point("bottom") + window.positions[moved][-1]
+    bottom = window.rotations[moved][sample] @ pom.description(moved).feature_point("bottom") + window.positions[moved][sample]
     gaps = [np.inf]
     for element in pom.static.values():
         corners = element.part.corners() @ element.pose[:3, :3].T + element.pose[:3, 3]
@@ -102,10 +103,10 @@ def support_gap(window: Window, pom: PersistentObjectMemory, moved: str) -> floa
         if np.all(bottom[:2] >= low[:2]) and np.all(bottom[:2] <= high[:2]):
             gaps.append(abs(bottom[2] - high[2]))
     for name, positions in window.positions.items():
-        if name == moved or not np.all(np.isfinite(positions[-1])):
+        if name == moved or not np.all(np.isfinite(positions[sample])):
             continue
         description = pom.description(name)
-        top = window.rotations[name][-1] @ description.feature_point("top") + positions[-1]
+        top = window.rotations[name][sample] @ description.feature_point("top") + positions[sample]
         radius = float(np.max(np.hypot(*description.proxy.corners()[:, :2].T)))
         if np.linalg.norm(top[:2] - bottom[:2]) <= radius:
             gaps.append(abs(bottom[2] - top[2]))
