@@ -55,9 +55,10 @@ class Attractor:
         """Advance the reference by `dt` [s] and return it, shape (dim,)."""
         error = self.task.difference(self.target, self.reference)
         acceleration = self.omega**2 * error - 2.0 * self.omega * self.velocity
-        size = np.linalg.norm(acceleration)
-        if size > self.max_acceleration:
-            acceleration *= self.max_acceleration / size
+        if self.max_acceleration < math.inf:  # the common case needs no norm, every control period
+            size = np.linalg.norm(acceleration)
+            if size > self.max_acceleration:
+                acceleration *= self.max_acceleration / size
         self.velocity = self.velocity + dt * acceleration
         speed = np.linalg.norm(self.velocity)
         if speed > self.max_speed:

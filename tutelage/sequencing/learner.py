@@ -33,11 +33,11 @@ CLEAR_LEAD = 1.15
 MIN_DISPLACEMENT = 0.05
 """[m] a demonstration moves L1 at least this far relative to L2 (a shake ends where it began)."""
 END_SPREAD = 0.01
+"""[m] RMS spread of the demonstrations' end points (in the skill's space) above which the robot asks for more."""
 REST_GAP = 0.015
 """[m] a demonstration starts and ends with the moved object standing on something: its
 bottom at most this far from the top of the table or of an object under it (not held up
 in the air, as at the turns of a shake)."""
-"""[m] RMS spread of the demonstrations' end points (in the skill's space) above which the robot asks for more."""
 
 
 class NotADemonstration(ValueError):

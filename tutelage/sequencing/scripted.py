@@ -261,8 +261,8 @@ class Release(AttractorPrimitive):
     slides `withdraw` metres back along itself (towards the wrist, level) while rising
     `rise` metres, the palm still facing the same way: the hand is a flat plate whose
     fingers reach past the object, and only a slide in its own plane takes them out of
-    the object's footprint without sweeping through it. The return to rest that follows
-    is a joint-space posture, which leaves collision avoidance no null space.
+    the object's footprint without sweeping through it (`ReturnToRest` then takes it on
+    from outside the footprint).
     """
 
     settle_time = 0.3
