@@ -25,13 +25,14 @@ def _stream(carries, duration, seed):
     return times, hand + rng.normal(0, 0.002, hand.shape), cup + rng.normal(0, 0.002, cup.shape)
 
 
-def _online(times, hand, cup):
+def _online(times, hand, cup, in_air=None):
     segmenter = OnlineSegmenter({"right_hand": offline.HAND}, {"cup": (offline.CUP, np.zeros(3))})
+    in_air = np.zeros(times.size, dtype=bool) if in_air is None else in_air
     events = []
-    for t, h, c in zip(times, hand, cup):
+    for t, h, c, up in zip(times, hand, cup, in_air):
         pose = np.eye(4)
         pose[:3, 3] = c
-        for event in segmenter.push(t, {"right_hand": h}, {"cup": pose}):
+        for event in segmenter.push(t, {"right_hand": h}, {"cup": pose}, airborne=("cup",) if up else ()):
             events.append((t, event))
     return events
 
@@ -80,3 +81,17 @@ def test_a_short_dip_of_the_correlation_does_not_end_the_segment():
     hand[carrying], cup[carrying] = hand[carrying][0], cup[carrying][0]
     kinds = [e.kind for _, e in _online(times, hand, cup)]
     assert kinds == ["started", "ended"]
+
+
+def test_a_segment_does_not_end_while_its_object_is_held_up():
+    times, hand, cup = _stream([(0.5, [0.5, -0.3, offline.TABLE + 0.06])], 6.0, 0)
+    # mid-carry, hand and cup hold still in the air for 2 s, as while a bottle trickles out
+    k, hold = int(2.2 * RATE), int(2.0 * RATE)
+    hand = np.concatenate([hand[:k], np.repeat(hand[k:k + 1], hold, axis=0), hand[k:]])
+    cup = np.concatenate([cup[:k], np.repeat(cup[k:k + 1], hold, axis=0), cup[k:]])
+    times = np.arange(len(cup)) / RATE
+    in_air = cup[:, 2] > cup[0, 2] + 0.015
+    paused = [e.kind for _, e in _online(times, hand, cup)]
+    held_up = [e.kind for _, e in _online(times, hand, cup, in_air)]
+    assert paused == ["started", "ended", "started", "ended"]
+    assert held_up == ["started", "ended"]

@@ -22,7 +22,7 @@ from tutelage.learning.skill_learning import learn_skill
 from tutelage.learning.synthetic import pouring_demonstrations
 from tutelage.learning.task_space_pool import CAMERA_AXIS
 from tutelage.memory.pom import feature_frame
-from tutelage.sequencing.learned import LearnedMovement
+from tutelage.sequencing.learned import ALIGNED, RIM_CLEARANCE, LearnedMovement
 from tutelage.sequencing.kinematic import KinematicRobot
 from tutelage.sequencing.primitive import Sequence, Status
 from tutelage.sequencing.scripted import Grasp, Lift, ReachPreGrasp
@@ -228,3 +228,21 @@ def test_optimising_a_movement_with_an_angle_model_fails_with_a_reason(make_rig)
 def test_a_skill_without_an_angle_model_says_so_when_asked_for_its_angle(skill):
     with pytest.raises(ValueError, match="skill 'stacking' has no angle model"):
         skill.reproduce_angle()
+
+
+def test_the_landing_guard_holds_the_object_above_the_others_top_until_it_is_over_its_place(red_on_green):
+    """Away from its final place horizontally, the bottom stays `RIM_CLEARANCE` above the top (cylinders: no rim)."""
+    movement, ctx = red_on_green.movement, red_on_green.rig.ctx
+    sign, least, reach = movement.landing
+    assert 0.06 < reach < 0.07  # green's radius and red's (3.2 + 2.8 cm) and the proxies' margins
+    assert least == pytest.approx(RIM_CLEARANCE)
+    low = movement.targets[-1] * [1.0, 1.0, 0.0]  # the final place, at the top's height
+    np.testing.assert_allclose(movement._guarded(ctx, low), low)  # there now: it may land
+    planned = movement.targets
+    try:
+        movement.targets = planned + [ALIGNED + 0.005, 0.0, 0.0]  # its place 1.5 cm away
+        assert sign * movement._guarded(ctx, low)[2] == pytest.approx(least)
+        high = low + [0.0, 0.0, sign * 0.05]
+        np.testing.assert_allclose(movement._guarded(ctx, high), high)  # above the least height: left alone
+    finally:
+        movement.targets = planned

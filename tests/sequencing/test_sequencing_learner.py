@@ -9,7 +9,13 @@ from tutelage.learning import synthetic
 from tutelage.memory.pom import PersistentObjectMemory
 from tutelage.memory.short_term import ShortTermMemory
 from tutelage.scenarios.scene import Table, stacking_scene
-from tutelage.sequencing.learner import NotADemonstration, SkillLearner, demonstration_from_memory, mirror_space
+from tutelage.sequencing.learner import (
+    NotADemonstration,
+    SkillLearner,
+    demonstration_from_memory,
+    mirror_space,
+    support_gap_at,
+)
 
 ROBOT = builtin_humanoid()
 
@@ -73,6 +79,65 @@ def test_a_demonstration_starts_and_ends_with_the_moved_object_standing_on_somet
             demonstration_from_memory(memory, pom, 0.0, 2.98, "red", "d")
     else:
         assert demonstration_from_memory(memory, pom, 0.0, 2.98, "red", "d").label == "d"
+
+
+def test_the_window_reaches_back_to_where_the_object_last_stood():
+    pom, memory = _carry(steep=True)
+    with pytest.raises(NotADemonstration, match="began in the air"):
+        demonstration_from_memory(memory, pom, 2.5, 3.98, "red", "d")  # 1.5 s after it stood: beyond LOOK_BACK
+    demonstration = demonstration_from_memory(memory, pom, 1.4, 3.98, "red", "d")  # the segment began mid-lift
+    assert 1.0 <= demonstration.times[0] < 1.1  # the last snapshot standing on the table (the filter lags a little)
+
+
+@pytest.mark.parametrize("turn, verdict", [(0.0, "never turned more than 0 deg"), (np.pi / 2, None)])
+def test_a_demonstration_that_ends_where_it_began_counts_only_if_it_turned_the_object(turn, verdict):
+    pom, memory = _carry(back=True, turn=turn)  # a shake, or a pour that puts the bottle back
+    if verdict is None:
+        assert demonstration_from_memory(memory, pom, 1.0, 5.98, "red", "d").label == "d"
+    else:
+        with pytest.raises(NotADemonstration, match=verdict):
+            demonstration_from_memory(memory, pom, 1.0, 5.98, "red", "d")
+
+
+def test_an_object_knocked_over_lies_on_the_table_it_is_not_in_the_air():
+    table = Table()
+    pom = PersistentObjectMemory(ROBOT, known_objects=stacking_scene(0).objects, static=[table_element(table)])
+    lying = pose_at(0.45, 0.2, table.height + 0.028)  # red (radius 2.8 cm) on its side
+    lying[:3, :3] = [[1, 0, 0], [0, 0, -1], [0, 1, 0]]
+    upright_above = pose_at(0.45, 0.2, table.height + 0.028)
+    pom.observe("red", upright_above, 0.0)
+    assert support_gap_at(pom, "red", {"red": lying}) == pytest.approx(0.0, abs=0.002)  # the proxy's margin
+    assert support_gap_at(pom, "red", {"red": upright_above}) == pytest.approx(0.028, abs=0.002)
+
+
+def _carry(steep: bool = False, back: bool = False, turn: float = 0.0) -> tuple[PersistentObjectMemory, ShortTermMemory]:
+    """1 s standing on the table, then red goes up and over onto green in 2 s (or out and back in 4 s), 1 s still.
+
+    `steep`: it leaves the table steeply, 4.6 cm up after 0.1 s (as a hand's correlation
+    with it rises only then). With `back` it ends where it stood, turned by `turn` [rad]
+    about x halfway.
+    """
+    table = Table()
+    pom = PersistentObjectMemory(ROBOT, known_objects=stacking_scene(0).objects, static=[table_element(table)])
+    memory = ShortTermMemory()
+    start, stop = np.array([0.45, 0.2, 0.0]), np.array([0.45, -0.10, 0.10])
+    duration = 4.0 if back else 2.0
+    for k in range(int((1.0 + duration + 1.0) * 50)):
+        t = 0.02 * k
+        s = min(max(t - 1.0, 0.0) / duration, 1.0)
+        if back:
+            where = start + [0.0, -0.15 * np.sin(np.pi * s), 0.15 * np.sin(np.pi * s)]
+        else:
+            where = start + s * (stop - start) + [0.0, 0.0, 0.08 * np.sin(np.pi * s) ** (0.3 if steep else 1.0)]
+        pose = pose_at(*where[:2], table.height + where[2])
+        angle = turn * np.sin(np.pi * s)
+        pose[:3, :3] = [[1, 0, 0], [0, np.cos(angle), -np.sin(angle)], [0, np.sin(angle), np.cos(angle)]]
+        pom.set_joint_positions(pom.tree.q, t)
+        pom.observe("red", pose, t)
+        pom.observe("green", pose_at(0.45, -0.10, table.height), t)
+        pom.bind({"L1": "red", "L2": "green"})
+        memory.record(pom)
+    return pom, memory
 
 
 def pose_at(x: float, y: float, z: float) -> np.ndarray:

@@ -53,7 +53,14 @@ from tutelage.sequencing.movement_planning import (
     PlannedAhead,
     plan_request,
 )
-from tutelage.sequencing.learner import LearningReport, NotADemonstration, SkillLearner, demonstration_from_memory
+from tutelage.sequencing.learner import (
+    REST_GAP,
+    LearningReport,
+    NotADemonstration,
+    SkillLearner,
+    demonstration_from_memory,
+    support_gap_at,
+)
 from tutelage.sequencing.primitive import Primitive, RobotContext, Status
 from tutelage.sequencing.scripted import LookAt
 from tutelage.sequencing.steps import scripted_primitive
@@ -226,7 +233,11 @@ class InteractiveSession:
         events: list[ChartEvent] = []
         for snapshot in reversed(new):
             hands = {part: x for part, x in snapshot.tutor.items() if part.endswith("_hand")}
-            events += [self._segment_event(found) for found in self.segmenter.push(snapshot.time, hands, snapshot.objects)]
+            known = {name: pose for name, pose in snapshot.objects.items() if np.all(np.isfinite(pose))}
+            moving = {obj for _, obj in self.segmenter.open_segments if obj in known}
+            airborne = [obj for obj in moving if support_gap_at(self.session.pom, obj, known) > REST_GAP]
+            found = self.segmenter.push(snapshot.time, hands, snapshot.objects, airborne)
+            events += [self._segment_event(segment) for segment in found]
             self._segmented_until = snapshot.time
         return events
 

@@ -4,8 +4,11 @@
 time (the short-term memory's rate) and reports a `SegmentEvent` as soon as the
 correlation f of a hand and an object rises to the start threshold ("started") or
 falls below the end threshold ("ended"), with the same hysteresis and minimum
-duration as `threshold_segments`, and one more rule for live use: a dip of f shorter
-than `merge_gap` does not end a segment.
+duration as `threshold_segments`, and two more rules for live use: a dip of f shorter
+than `merge_gap` does not end a segment, and no segment ends while its object is held
+up in the air (the caller says which objects are, sample by sample): the hand and the
+object move little while a bottle trickles its contents out, or at the top of an arc,
+but the demonstration goes on until the object stands on something again.
 
 f at a sample needs the smoothed velocities around it, so a sample is final only once
 half a velocity window of later samples has arrived: events come that much late
@@ -20,7 +23,7 @@ queries per sample.
 from __future__ import annotations
 
 from collections import deque
-from collections.abc import Mapping
+from collections.abc import Collection, Mapping
 from dataclasses import dataclass
 
 import numpy as np
@@ -80,6 +83,7 @@ class OnlineSegmenter:
         self._times: deque[float] = deque()
         self._hands: deque[dict[str, np.ndarray]] = deque()
         self._objects: deque[dict[str, np.ndarray]] = deque()
+        self._airborne: deque[frozenset[str]] = deque()
         self._final_until = -np.inf  # the last time whose f has been judged
         self._open: dict[tuple[str, str], _Open] = {}
         self._pending = 0
@@ -91,24 +95,28 @@ class OnlineSegmenter:
         return {pair: o.start for pair, o in self._open.items()}
 
     def push(
-        self, time: float, hands: Mapping[str, np.ndarray], objects: Mapping[str, np.ndarray]
+        self, time: float, hands: Mapping[str, np.ndarray], objects: Mapping[str, np.ndarray],
+        airborne: Collection[str] = (),
     ) -> list[SegmentEvent]:
         """Add one sample: hand positions (3,) and object poses (4, 4), world frame.
 
         Parts unknown at this instant (not sensed yet, hand occluded) are left out;
-        a pair missing at a sample is not evaluated there. Returns the events that
-        became certain with this sample, in time order.
+        a pair missing at a sample is not evaluated there. `airborne` names the objects
+        held up off any support at this instant: their segments do not end here. Returns
+        the events that became certain with this sample, in time order.
         """
         if self._times and time <= self._times[-1]:
             raise ValueError(f"samples must come in increasing time, got {time} after {self._times[-1]}")
         self._times.append(float(time))
         self._hands.append({n: np.asarray(p, dtype=float) for n, p in hands.items() if np.all(np.isfinite(p))})
         self._objects.append({n: np.asarray(p, dtype=float) for n, p in objects.items() if np.all(np.isfinite(p))})
+        self._airborne.append(frozenset(airborne))
         horizon = 2.0 * self.params.velocity_window + self.evaluate_every * self._period()
         while self._times and self._times[0] < time - horizon:
             self._times.popleft()
             self._hands.popleft()
             self._objects.popleft()
+            self._airborne.popleft()
         self._pending += 1
         if self._pending < self.evaluate_every or len(self._times) < 5:
             return []
@@ -135,7 +143,8 @@ class OnlineSegmenter:
                 f = np.zeros(times.size)
                 if self._near(hand, obj, offset) or (hand, obj) in self._open:
                     f[context] = self._correlation(times[context], context, hand, hand_shape, obj, shape, offset)
-                events += self._threshold(hand, obj, times, f, judged)
+                held_up = np.array([obj in airborne for airborne in self._airborne])
+                events += self._threshold(hand, obj, times, f, held_up, judged)
         self._final_until = float(times[judged][-1])
         return sorted(events, key=lambda e: (e.time, e.hand, e.object))
 
@@ -166,18 +175,20 @@ class OnlineSegmenter:
         return f
 
     def _threshold(
-        self, hand: str, obj: str, times: np.ndarray, f: np.ndarray, judged: np.ndarray
+        self, hand: str, obj: str, times: np.ndarray, f: np.ndarray, held_up: np.ndarray, judged: np.ndarray
     ) -> list[SegmentEvent]:
         pair = (hand, obj)
         events = []
-        for time, value in zip(times[judged], f[judged]):
+        for time, value, in_air in zip(times[judged], f[judged], held_up[judged]):
             self.last_f[pair] = float(value)
             segment = self._open.get(pair)
             if segment is None:
                 if value >= self.params.start_threshold:
                     self._open[pair] = _Open(float(time), reported=False)
                 continue
-            if segment.below_since is None:
+            if in_air:
+                segment.below_since = None
+            elif segment.below_since is None:
                 if value < self.params.end_threshold:
                     segment.below_since = float(time)
             elif value >= self.params.start_threshold:

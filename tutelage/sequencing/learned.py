@@ -30,6 +30,15 @@ times the remaining spread off when the demonstrations put the object down. (An 
 whose spread hardly shrinks fades linearly in time; p is at most `MAX_POWER`.) The time base is stretched where
 the mean would move faster than the robot's task speed.
 
+One guard is not learned. The demonstrations may have slid one object onto the other's
+top while still coming down (the GMR mean also cuts the corner between carrying over and
+putting down); a new L2 may have a rim above its top, as the candle holder's cup has. So
+in a space that puts one object's bottom on the other's top (`L1.bottom@L2.top` or its
+mirror), the bottom is kept `RIM_CLEARANCE` above the highest point of the lower object
+(from its shape in the POM) while it is more than `ALIGNED` from its final place
+horizontally but near enough for the two to touch, measured as it is, every control
+period: the robot lands an object only once it is over its place.
+
 With an `optimisation` (Sect. 5.2), this target only starts the optimisation: the
 movement becomes K attractor vectors at knot times over the duration, optimised by
 R-Prop on a kinematic rollout against imitation (eq. 10), joint limits, collisions and
@@ -63,6 +72,10 @@ ANGLE_TOLERANCE = 0.05
 """[rad] of the final angle."""
 MAX_ANGLE_SPEED = 1.0
 """[rad/s] the fastest the angle target may turn; a faster skill is stretched in time."""
+ALIGNED = 0.01
+"""[m] horizontally this close to its final place, an object may come down onto the other's top."""
+RIM_CLEARANCE = 0.01
+"""[m] how far above the lower object's highest point the upper one's bottom stays until aligned."""
 IN_VIEW_PLANE = np.array([np.pi / 2])
 """The tilting object's up axis stays at right angles to the viewing axis."""
 STEADY_ROLE = "L2"
@@ -74,6 +87,11 @@ the table to meet it."""
 
 Optimiser = Callable[["LearnedMovement", RobotContext], OptimisedMovement]
 """Optimises a prepared movement's attractor vectors from the context's state."""
+
+
+def _radius_about(corners: np.ndarray, point: np.ndarray) -> float:
+    """[m] the largest horizontal distance of a proxy's corners (8, 3) from a point (3,), object frame."""
+    return float(np.max(np.hypot(*(corners[:, :2] - point[:2]).T)))
 
 
 class LearnedMovement(Primitive):
@@ -108,6 +126,7 @@ class LearnedMovement(Primitive):
         self.task: Position | None = None
         self.angle: ViewedAngle | None = None
         self.keep: list[tuple[Task, np.ndarray, float]] = []
+        self.landing: tuple[float, float, float] | None = None
         self._start = 0.0
 
     def prepare(self, ctx: RobotContext) -> bool:
@@ -136,7 +155,36 @@ class LearnedMovement(Primitive):
                                      CAMERA_AXIS)
         self._plan(ctx)
         self.keep = self._keep_upright(ctx)
+        self.landing = self._landing(ctx)
         return True
+
+    def _landing(self, ctx: RobotContext) -> tuple[float, float, float] | None:
+        """(sign, least height, reach) of the landing guard; None for a space that does not put a bottom on a top.
+
+        The task's z times sign is the height [m] of the upper object's bottom over the
+        lower one's top; the least height is the lower object's rim over its top plus
+        `RIM_CLEARANCE`; within `reach` [m] of the final place horizontally the two can touch.
+        """
+        space = self.space
+        if {space.point_feature, space.frame_feature} != {"bottom", "top"}:
+            return None
+        upper, lower = (space.point_object, space.frame_object) if space.point_feature == "bottom" else (
+            space.frame_object, space.point_object)
+        below, above = ctx.pom.description(self.objects[lower]), ctx.pom.description(self.objects[upper])
+        rim = float(below.proxy.corners()[:, 2].max() - below.feature_point("top")[2])
+        reach = _radius_about(below.proxy.corners(), below.feature_point("top")) + _radius_about(
+            above.proxy.corners(), above.feature_point("bottom"))
+        return (1.0 if space.point_feature == "bottom" else -1.0), max(rim, 0.0) + RIM_CLEARANCE, reach
+
+    def _guarded(self, ctx: RobotContext, target: np.ndarray) -> np.ndarray:
+        """The target (3,), lifted by the landing guard while the object is not yet over its place."""
+        if self.landing is None:
+            return target
+        sign, least, reach = self.landing
+        now = self.task.value(ctx.pom.tree)
+        if not ALIGNED < np.linalg.norm(now[:2] - self.targets[-1, :2]) <= reach:
+            return target
+        return np.array([target[0], target[1], sign * max(sign * target[2], least)])
 
     def start(self, ctx: RobotContext) -> None:
         if not self.prepare(ctx):
@@ -231,6 +279,7 @@ class LearnedMovement(Primitive):
             return self.fail(ctx, self.failure.split(": ", 1)[-1])
         t = ctx.time - self._start
         target, weights = self.target_at(t)
+        target = self._guarded(ctx, target)
         controller = ctx.controller
         # The optimised vectors were rolled out without the attractor's speed bound (the
         # smoothness term keeps them moderate), so they run with a loose one.

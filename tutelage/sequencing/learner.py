@@ -15,6 +15,7 @@ Ignored demonstrations never reach the learner, so they leave no trace in the sk
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
 
 import numpy as np
@@ -31,13 +32,21 @@ MIN_DEMONSTRATIONS = 3
 CLEAR_LEAD = 1.15
 """The best space is clearly ahead when its score is this many times that of every space outside its mirror pair."""
 MIN_DISPLACEMENT = 0.05
-"""[m] a demonstration moves L1 at least this far relative to L2 (a shake ends where it began)."""
+"""[m] a demonstration moves L1 at least this far relative to L2 (a shake ends where it began)..."""
+MIN_TURN = np.radians(45.0)
+"""[rad] ...or turns it at least this far on the way (a pour may put the bottle back where it stood)."""
 END_SPREAD = 0.01
 """[m] RMS spread of the demonstrations' end points (in the skill's space) above which the robot asks for more."""
 REST_GAP = 0.015
 """[m] a demonstration starts and ends with the moved object standing on something: its
 bottom at most this far from the top of the table or of an object under it (not held up
 in the air, as at the turns of a shake)."""
+LOOK_BACK = 1.0
+"""[s] a demonstration's window reaches back at most this far before its segment started, to
+where the moved object last stood on something (the hand's correlation with it rises only
+once the lift is under way)."""
+UNDERSIDE_BAND = 0.005
+"""[m] the corners of an object's proxy this close to its lowest one make up its underside."""
 
 
 class NotADemonstration(ValueError):
@@ -55,7 +64,8 @@ def demonstration_from_memory(
 ) -> Demonstration:
     """The window [start, end] s of short-term memory as a demonstration on L1 and L2.
 
-    `moved` is the object the tutor's hand moved. L1 and L2 are the linked objects at
+    The window reaches back from `start` to where the moved object last stood on
+    something (`last_rest`). `moved` is the object the tutor's hand moved. L1 and L2 are the linked objects at
     time `linked_at` (the end of the window if None); the moved object must be one of them.
 
     Raises:
@@ -67,7 +77,7 @@ def demonstration_from_memory(
         raise NotADemonstration(f"{label}: {moved} was moved while fewer than two objects were linked")
     if moved not in (l1, l2):
         raise NotADemonstration(f"{label}: {moved} was moved, but the linked objects are L1 = {l1}, L2 = {l2}")
-    window = memory.window(start, end)
+    window = memory.window(last_rest(memory, pom, moved, start), end)
     tracks = []
     for name in (l1, l2):
         positions, rotations = window.positions.get(name), window.rotations.get(name)
@@ -79,8 +89,11 @@ def demonstration_from_memory(
     demonstration = Demonstration(window.times, tracks[0], tracks[1], label)
     relation = np.einsum("nji,nj->ni", tracks[1].rotations, tracks[0].positions - tracks[1].positions)
     moved_by = float(np.linalg.norm(relation[-1] - relation[0]))
-    if moved_by < MIN_DISPLACEMENT:
-        raise NotADemonstration(f"{label}: {l1} ended {moved_by * 100:.1f} cm from where it began relative to {l2}")
+    up = np.einsum("nji,nj->ni", tracks[1].rotations, tracks[0].rotations[:, :, 2])  # L1's axis in L2's frame
+    turned = float(np.arccos(np.clip(up @ up[0], -1.0, 1.0)).max())
+    if moved_by < MIN_DISPLACEMENT and turned < MIN_TURN:
+        raise NotADemonstration(f"{label}: {l1} ended {moved_by * 100:.1f} cm from where it began relative to {l2}"
+                                f" and never turned more than {np.degrees(turned):.0f} deg")
     for sample, when in ((0, "began"), (-1, "ended")):
         gap = support_gap(window, pom, moved, sample)
         if gap > REST_GAP:
@@ -88,28 +101,56 @@ def demonstration_from_memory(
     return demonstration
 
 
-def support_gap(window: Window, pom: PersistentObjectMemory, moved: str, sample: int = -1) -> float:
-    """[m] how far the bottom of `moved` is from the nearest surface under it, at the window's `sample`.
+def last_rest(memory: ShortTermMemory, pom: PersistentObjectMemory, moved: str, start: float) -> float:
+    """The latest snapshot time [s] in [start - `LOOK_BACK`, start] at which `moved` stood on something; start if none."""
+    for snapshot in reversed(memory.snapshots):
+        if snapshot.time > start + 1e-9:
+            continue
+        if snapshot.time < start - LOOK_BACK:
+            break
+        known = {name: pose for name, pose in snapshot.objects.items() if np.all(np.isfinite(pose))}
+        if moved in known and support_gap_at(pom, moved, known) <= REST_GAP:
+            return snapshot.time
+    return start
 
-    The surfaces are the tops of the memory's static elements (the table) and the top
-    feature points of the other objects in the window, each where it lies under the
-    bottom (within the element's box, within the object's bounding radius); inf if none does.
+
+def support_gap(window: Window, pom: PersistentObjectMemory, moved: str, sample: int = -1) -> float:
+    """[m] how far `moved` is above the nearest surface under it, at the window's `sample` (see `support_gap_at`)."""
+    poses = {}
+    for name, positions in window.positions.items():
+        if np.all(np.isfinite(positions[sample])):
+            poses[name] = np.eye(4)
+            poses[name][:3, :3], poses[name][:3, 3] = window.rotations[name][sample], positions[sample]
+    return support_gap_at(pom, moved, poses)
+
+
+def support_gap_at(pom: PersistentObjectMemory, moved: str, poses: Mapping[str, np.ndarray]) -> float:
+    """[m] how far the underside of `moved` is from the nearest surface under it; inf if none is.
+
+    `poses` are the world poses (4, 4) of the objects at one instant (`moved` among them).
+    The underside is the middle of the lowest corners of its bounding proxy: the bottom
+    of an upright object, the edge of one knocked over (it lies, it is not held up). The
+    surfaces are the tops of the memory's static elements (the table) and the top feature
+    points of the other objects, each where it lies under the underside (within the
+    element's box, within the object's bounding radius).
     """
-    bottom = window.rotations[moved][sample] @ pom.description(moved).feature_point("bottom") + window.positions[moved][sample]
+    pose = poses[moved]
+    corners = pom.description(moved).proxy.corners() @ pose[:3, :3].T + pose[:3, 3]
+    underside = corners[corners[:, 2] <= corners[:, 2].min() + UNDERSIDE_BAND].mean(axis=0)
     gaps = [np.inf]
     for element in pom.static.values():
-        corners = element.part.corners() @ element.pose[:3, :3].T + element.pose[:3, 3]
-        low, high = corners.min(axis=0), corners.max(axis=0)
-        if np.all(bottom[:2] >= low[:2]) and np.all(bottom[:2] <= high[:2]):
-            gaps.append(abs(bottom[2] - high[2]))
-    for name, positions in window.positions.items():
-        if name == moved or not np.all(np.isfinite(positions[sample])):
+        box = element.part.corners() @ element.pose[:3, :3].T + element.pose[:3, 3]
+        low, high = box.min(axis=0), box.max(axis=0)
+        if np.all(underside[:2] >= low[:2]) and np.all(underside[:2] <= high[:2]):
+            gaps.append(abs(underside[2] - high[2]))
+    for name, other in poses.items():
+        if name == moved:
             continue
         description = pom.description(name)
-        top = window.rotations[name][sample] @ description.feature_point("top") + positions[sample]
+        top = other[:3, :3] @ description.feature_point("top") + other[:3, 3]
         radius = float(np.max(np.hypot(*description.proxy.corners()[:, :2].T)))
-        if np.linalg.norm(top[:2] - bottom[:2]) <= radius:
-            gaps.append(abs(bottom[2] - top[2]))
+        if np.linalg.norm(top[:2] - underside[:2]) <= radius:
+            gaps.append(abs(underside[2] - top[2]))
     return float(min(gaps))
 
 
