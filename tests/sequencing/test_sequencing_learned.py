@@ -212,8 +212,29 @@ def test_a_skill_with_an_angle_model_tips_the_object_as_the_demonstrations_did(m
     tipped = int(np.argmax(angles))
     assert angles[tipped] == pytest.approx(demonstrated.max(), abs=0.1), "tipped as far as the demonstrations"
     assert abs(angles[-1] - demonstrated[-1]) < 0.05, "and back"
-    assert max(misses) < 0.025, "the position followed its target all the while"
+    # about 1.5 cm of lag at the task speed, more while the tipping starts
+    assert max(misses) < 0.035, "the position followed its target all the while"
     assert max(out_of_view) < 0.05, "red tipped in the plane the camera sees, as the angle is defined"
+
+
+def test_a_movement_that_returns_brings_the_object_back_by_the_robots_own_offset(make_rig):
+    """The synthetic pours put the bottle back where it stood: where the robot's bottle stood, not the tutor's.
+
+    The demonstrations agree in the pouring phase, not at the start or the end: the start
+    offset is faded out into the pour and back in after it, so the robot ends where it
+    began, moved only as the demonstrations moved their bottles from start to end.
+    """
+    skill = pouring_skill()
+    rig = make_rig()
+    rig.pick_up("red")
+    rig.pom.bind({"L1": "red", "L2": "green"})
+    movement = LearnedMovement(skill)
+    assert movement.prepare(rig.ctx)
+    means = skill.reproduce().means
+    start, end = movement.targets[0], movement.targets[-1]
+    np.testing.assert_allclose(end - start, means[-1] - means[0], atol=0.01)
+    pouring = int(np.argmin(np.linalg.norm(np.sqrt(np.einsum("tii->ti", skill.reproduce().covariances)), axis=1)))
+    np.testing.assert_allclose(movement.targets[pouring], means[pouring], atol=0.002)  # over the glass as demonstrated
 
 
 def test_optimising_a_movement_with_an_angle_model_fails_with_a_reason(make_rig):

@@ -144,3 +144,18 @@ def pose_at(x: float, y: float, z: float) -> np.ndarray:
     pose = np.eye(4)
     pose[:3, 3] = [x, y, z]
     return pose
+
+
+def test_an_object_tipped_over_another_does_not_stand_on_it():
+    """A bottle tipped 100 degrees just above a glass's rim is pouring: it is in the air, not put down."""
+    table = Table()
+    pom = PersistentObjectMemory(ROBOT, known_objects=stacking_scene(0).objects, static=[table_element(table)])
+    green = pose_at(0.45, -0.10, table.height)  # 10 cm tall, its top at table + 0.10
+    tipped = pose_at(0.45, -0.10, table.height + 0.10 + 0.035)  # red's side 0.7 cm above green's top
+    angle = np.radians(100.0)
+    tipped[:3, :3] = [[1, 0, 0], [0, np.cos(angle), -np.sin(angle)], [0, np.sin(angle), np.cos(angle)]]
+    upright = pose_at(0.45, -0.10, table.height + 0.107)
+    pom.observe("red", upright, 0.0)
+    pom.observe("green", green, 0.0)
+    assert support_gap_at(pom, "red", {"red": upright, "green": green}) == pytest.approx(0.007, abs=1e-6)
+    assert support_gap_at(pom, "red", {"red": tipped, "green": green}) > 0.09  # the table, far below

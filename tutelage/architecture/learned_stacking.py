@@ -20,6 +20,7 @@ from pathlib import Path
 from typing import Any
 
 from tutelage.architecture.interactive import InteractiveSession
+from tutelage.architecture.lesson_run import play, run_fields
 from tutelage.architecture.session import Session
 from tutelage.description.objects import candle, candle_holder
 from tutelage.description.robot import builtin_humanoid
@@ -29,7 +30,6 @@ from tutelage.perception.motion_tracker import TrackerSettings
 from tutelage.scenarios import gestures as g
 from tutelage.scenarios.scene import Region, SceneDescription, place
 from tutelage.scenarios.success import check_stacking
-from tutelage.scenarios.tutor import TutorError
 from tutelage.scenarios.tutor_script import SHIPPED_SCRIPTS, load_script
 
 STACKING_SCRIPT = SHIPPED_SCRIPTS / "stacking.toml"
@@ -116,16 +116,7 @@ def run_taught_stacking(
         builtin_humanoid(), scene, builtin_tutor(), gestures, ProceduralMemory.shipped("stacking"), "stacking",
         task_space=task_space, sensor=sensor, tracker=tracker, seed=seed, echo=echo, optimise=optimise,
     )
-    session = interactive.session
-    session.observers.extend(observers)
-    tutor_failure = None
-    try:
-        outcome = interactive.run(MAX_TIME)
-        session.settle(1.0)
-    except TutorError as error:  # the scripted tutor could not play a step: the run says so, the robot is not to blame
-        outcome, tutor_failure = None, f"the tutor could not go on: {error}"
-    finally:
-        interactive.close()
+    outcome, tutor_failure = play(interactive, MAX_TIME, observers)
     roles = interactive.roles
     if asked is not None:
         hands, top, bottom = asked
@@ -133,10 +124,9 @@ def run_taught_stacking(
     else:
         sequences, expected = list(SEQUENCES.values()), None
         top, bottom = roles.get("L1"), roles.get("L2")
-    measured = check_stacking(session.world, top, bottom) if top and bottom else None
+    measured = check_stacking(interactive.session.world, top, bottom) if top and bottom else None
     done = outcome in [f"{sequence}_done" for sequence in sequences]
     right_objects = expected is None or roles == expected
-    wall = wallclock.perf_counter() - started
     if tutor_failure is not None:
         failure = tutor_failure
     elif not done:
@@ -155,11 +145,7 @@ def run_taught_stacking(
         "success": failure is None,
         "failure": failure,
         "measured": None if measured is None else measured.as_dict(),
-        "sim_time_s": round(session.world.time, 4),
-        "wall_time_s": round(wall, 3),
-        "real_time_factor": round(session.world.time / wall, 2),
-        "placements": {n: [p.x, p.y, p.yaw] for n, p in scene.placements.items()},
-        "log": session.ctx.log,
+        **run_fields(interactive, scene, started),
     }
 
 

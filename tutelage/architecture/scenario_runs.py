@@ -143,6 +143,25 @@ def _stacking_summary(result: dict[str, Any]) -> str:
     )
 
 
+def _run_pouring(options: dict[str, Any], observers: Sequence[Observer], echo: Echo) -> dict[str, Any]:
+    from tutelage.architecture.learned_pouring import run_learned_pouring
+
+    return run_learned_pouring(options["seed"], sensor=options["sensor"], tracker=tracker_settings(options),
+                               echo=echo, observers=observers)
+
+
+def _pouring_summary(result: dict[str, Any]) -> str:
+    verdict = "SUCCESS" if result["success"] else "FAILURE"
+    measured = result["measured"]
+    return (
+        f"{verdict}: pouring (learned in {result['selected_space']}, seed {result['seed']}): "
+        f"{result['grains_in_glass']} grains in the glass, {result['grains_spilled']} spilled, "
+        f"glass tilt {measured['glass_tilt_deg']:.1f} deg, bottle tilt {measured['bottle_tilt_deg']:.1f} deg, "
+        f"sim {result['sim_time_s']:.1f} s in {result['wall_time_s']:.1f} s wall"
+        + (f" ({result['failure']})" if result["failure"] else "")
+    )
+
+
 def _run_attention(options: dict[str, Any], observers: Sequence[Observer], echo: Echo) -> dict[str, Any]:
     from tutelage.architecture.attention_run import run_attention_scenario
 
@@ -241,6 +260,15 @@ SCENARIOS: dict[str, Scenario] = {
         },
         check=_check_stacking,
         tracker=lambda options: not options.get("scripted") and options["sensor"] == "tracker",
+    ),
+    "pouring": Scenario(
+        "pouring",
+        "the tutor pours from a bottle into glasses five times, the robot learns it with the angle space and pours "
+        "(paper Sect. 6.2)",
+        _run_pouring,
+        _pouring_summary,
+        {"sensor": Option(dict(SENSORS), "tracker", "how the robot sees")},
+        tracker=lambda options: options["sensor"] == "tracker",
     ),
     "attention": Scenario(
         "attention",

@@ -27,7 +27,10 @@ other one, long before they agree on its height, so the horizontal offset must b
 before the descent. The power p_i > 1 when the robot starts farther out than the
 demonstrations varied: a robot starting 2.5 spreads away would otherwise still be 2.5
 times the remaining spread off when the demonstrations put the object down. (An axis
-whose spread hardly shrinks fades linearly in time; p is at most `MAX_POWER`.) The time base is stretched where
+whose spread hardly shrinks fades linearly in time; p is at most `MAX_POWER`.) A movement
+that returns (a pour puts the bottle back where it stood: the demonstrations agree while
+pouring, not at either end) fades to its narrowest spread and the offset back in after
+it, so the robot ends where its own bottle stood. The time base is stretched where
 the mean would move faster than the robot's task speed.
 
 One guard is not learned. The demonstrations may have slid one object onto the other's
@@ -64,6 +67,9 @@ from tutelage.sequencing.primitive import Primitive, RobotContext, Status
 UPRIGHT = np.zeros(1)
 SPREAD_FLOOR = 0.002
 """[m] an axis whose spread shrinks by less than this over the movement fades linearly in time."""
+RETURN_SHARE = 0.5
+"""An axis whose spread grows back after its narrowest by more than this share of how much it
+had narrowed is a movement that returns: the start offset fades back in after the narrowest."""
 MAX_POWER = 4.0
 """The largest power of the fade (a robot starting four or more spreads out)."""
 OMEGA = 10.0
@@ -220,14 +226,25 @@ class LearnedMovement(Primitive):
         self.duration = skill.duration * self.stretch
 
     def _faded(self, series: GaussianSeries, x0: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """The GMR means (Q, D) with the start offset x0 - mu(0) faded out by the spread, and the weights (Q, D)."""
+        """The GMR means (Q, D) with the start offset x0 - mu(0) faded out by the spread, and the weights (Q, D).
+
+        An axis on which the demonstrations disagree at the end about as much as at the
+        start (`returns`: a pour that puts the bottle back where it stood) fades down to
+        its narrowest spread and back in after it: the robot comes back by its own offset.
+        """
         axis_spread = np.sqrt(np.einsum("tii->ti", series.covariances))  # (Q, D)
-        shrinks = axis_spread[0] - axis_spread[-1]
+        narrowest = axis_spread.argmin(axis=0)  # (D,)
+        least = axis_spread.min(axis=0)
+        returns = axis_spread[-1] - least > RETURN_SHARE * (axis_spread[0] - least)
+        floor = np.where(returns, least, axis_spread[-1])
+        shrinks = axis_spread[0] - floor
         narrows = shrinks > SPREAD_FLOOR
-        by_spread = (axis_spread - axis_spread[-1]) / np.where(narrows, shrinks, 1.0)
+        by_spread = np.clip((axis_spread - floor) / np.where(narrows, shrinks, 1.0), 0.0, 1.0)
         by_time = np.linspace(1.0, 0.0, len(axis_spread))[:, None]
-        fade = np.where(narrows, by_spread, by_time)
-        fade = np.minimum.accumulate(np.clip(fade, 0.0, 1.0), axis=0)
+        after = np.arange(len(axis_spread))[:, None] > narrowest
+        going = np.minimum.accumulate(np.where(after, 0.0, by_spread), axis=0)
+        coming = np.maximum.accumulate(np.where(after & returns, by_spread, 0.0), axis=0)
+        fade = np.where(narrows, np.maximum(going, coming), by_time)
         offset = x0 - series.means[0]
         power = np.clip(np.abs(offset) / np.where(narrows, shrinks, np.inf), 1.0, MAX_POWER)
         weights = np.clip(axis_spread.min() / axis_spread, self.min_weight, 1.0)

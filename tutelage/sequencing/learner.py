@@ -45,6 +45,8 @@ LOOK_BACK = 1.0
 """[s] a demonstration's window reaches back at most this far before its segment started, to
 where the moved object last stood on something (the hand's correlation with it rises only
 once the lift is under way)."""
+STANDING_TILT = np.radians(30.0)
+"""[rad] an object tilted further than this does not stand on another object (it may lie on the table)."""
 UNDERSIDE_BAND = 0.005
 """[m] the corners of an object's proxy this close to its lowest one make up its underside."""
 
@@ -132,7 +134,8 @@ def support_gap_at(pom: PersistentObjectMemory, moved: str, poses: Mapping[str, 
     of an upright object, the edge of one knocked over (it lies, it is not held up). The
     surfaces are the tops of the memory's static elements (the table) and the top feature
     points of the other objects, each where it lies under the underside (within the
-    element's box, within the object's bounding radius).
+    element's box, within the object's bounding radius); an object stands on another
+    only upright (within `STANDING_TILT`: a bottle tipped over a glass's rim is poured, not put down).
     """
     pose = poses[moved]
     corners = pom.description(moved).proxy.corners() @ pose[:3, :3].T + pose[:3, 3]
@@ -144,7 +147,7 @@ def support_gap_at(pom: PersistentObjectMemory, moved: str, poses: Mapping[str, 
         if np.all(underside[:2] >= low[:2]) and np.all(underside[:2] <= high[:2]):
             gaps.append(abs(underside[2] - high[2]))
     for name, other in poses.items():
-        if name == moved:
+        if name == moved or pose[2, 2] < np.cos(STANDING_TILT):
             continue
         description = pom.description(name)
         top = other[:3, :3] @ description.feature_point("top") + other[:3, 3]

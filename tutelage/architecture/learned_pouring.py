@@ -1,0 +1,87 @@
+"""`tutelage run pouring`: the tutor teaches the pouring, the robot learns it and pours (paper Sect. 6.2).
+
+The tutor plays the shipped script `tutelage/scripts/pouring.toml`: five confirmed pours
+from the bottle into two glasses of different heights, the world refilling the bottle
+after each. It then makes the tall glass and the bottle salient (glass first: it
+becomes L2) and raises the left hand. The robot grasps the bottle with its left hand,
+pours with the learned skill (a positional space and the angle space, footnote 1),
+puts the bottle back upright where it stood and lets go. Success is read from the
+simulator (`check_pouring`): 9 of the 10 grains in the glass, glass and bottle upright,
+the bottle on the table and not held.
+"""
+
+from __future__ import annotations
+
+import time as wallclock
+from collections.abc import Callable, Sequence
+from pathlib import Path
+from typing import Any
+
+from tutelage.architecture.interactive import InteractiveSession
+from tutelage.architecture.lesson_run import play, run_fields
+from tutelage.architecture.session import Session
+from tutelage.description.robot import builtin_humanoid
+from tutelage.description.tutor import builtin_tutor
+from tutelage.memory.procedural import ProceduralMemory
+from tutelage.perception.motion_tracker import TrackerSettings
+from tutelage.scenarios import gestures as g
+from tutelage.scenarios.success import check_pouring
+from tutelage.scenarios.tutor_script import SHIPPED_SCRIPTS, load_script
+
+POURING_SCRIPT = SHIPPED_SCRIPTS / "pouring.toml"
+BOTTLE, GLASS = "bottle", "tall"
+"""What the robot is asked to pour from and into after the lesson."""
+MAX_TIME = 600.0
+"""[s] of simulated time the whole session may take (five pours of about 40 s each, then the robot's)."""
+
+
+def pouring_instruction(bottle: str, glass: str) -> list[g.Gesture]:
+    """Shake the glass to pour into, then the bottle; ask with the left hand."""
+    return [g.Shake(glass, seconds=3.0), g.Shake(bottle, seconds=3.0), g.RaiseHand("left"), g.Wait(1.0), g.LowerHands()]
+
+
+def run_learned_pouring(
+    seed: int,
+    sensor: str = "tracker",
+    tracker: TrackerSettings = TrackerSettings(),
+    script: str | Path = POURING_SCRIPT,
+    skills: str | Path | None = None,
+    echo: Callable[[str], None] | None = print,
+    observers: Sequence[Callable[[Session], None]] = (),
+) -> dict[str, Any]:
+    """The whole interactive pouring session; returns its JSON-ready result.
+
+    `skills`: the skill memory's folder (a temporary one if None).
+    """
+    started = wallclock.perf_counter()
+    taught = load_script(script, seed)
+    interactive = InteractiveSession(
+        builtin_humanoid(), taught.scene, builtin_tutor(), list(taught.steps) + pouring_instruction(BOTTLE, GLASS),
+        ProceduralMemory.shipped("pouring"), "pouring", skills=skills, sensor=sensor, tracker=tracker, seed=seed,
+        echo=echo, include_angle=True,
+    )
+    outcome, tutor_failure = play(interactive, MAX_TIME, observers)
+    measured = check_pouring(interactive.session.world, BOTTLE, GLASS)
+    roles = interactive.roles
+    if tutor_failure is not None:
+        failure = tutor_failure
+    elif outcome != "pouring_done":
+        failure = f"the session ended in {outcome}" if outcome else f"no outcome within {MAX_TIME:.0f} s"
+    elif roles != {"L1": BOTTLE, "L2": GLASS}:
+        failure = f"the robot took L1 = {roles.get('L1')}, L2 = {roles.get('L2')}, not {BOTTLE} into {GLASS}"
+    elif not measured.success:
+        failure = "the simulator does not see the grains in the glass, both standing"
+    else:
+        failure = None
+    return {
+        "scenario": "pouring",
+        "sensor": sensor,
+        "seed": seed,
+        **interactive.summary(),
+        "success": failure is None,
+        "failure": failure,
+        "measured": measured.as_dict(),
+        "grains_in_glass": measured.grains_in_glass,
+        "grains_spilled": measured.grains_spilled,
+        **run_fields(interactive, taught.scene, started),
+    }
