@@ -6,7 +6,8 @@ import pytest
 from tutelage.kinematics.tasks import Position
 from tutelage.description.robot import builtin_humanoid
 from tutelage.kinematics.tree import WORLD
-from tutelage.memory.pom import PersistentObjectMemory, confidence
+from tutelage.architecture.session import table_element
+from tutelage.memory.pom import PersistentObjectMemory, TutorState, confidence
 from tutelage.scenarios.scene import stacking_scene
 
 
@@ -143,3 +144,44 @@ def test_confidence_follows_equation_1(pom: PersistentObjectMemory):
     assert pom.confidence("red") == pytest.approx(0.5)
     pom.observe("red", pom.pose("red"), 7.5)
     assert pom.confidence("red") > 0.999
+
+
+def _tutor_hand_at(pom: PersistentObjectMemory, right_hand, time: float) -> None:
+    """The tutor model's estimate, with its right hand at `right_hand` (3,)."""
+    parts = {part: np.zeros(3) for part in ("head", "left_hand", "left_shoulder", "right_shoulder")}
+    pom.tutor = TutorState(time, np.zeros(0), np.eye(4), {**parts, "right_hand": np.asarray(right_hand, float)},
+                           frozenset(parts))
+    pom.set_joint_positions(pom.tree.q, time)
+
+
+def test_an_object_covered_by_the_tutors_hand_moves_with_it_from_where_the_hand_grips():
+    memory = PersistentObjectMemory(builtin_humanoid(), known_objects=stacking_scene(0).objects,
+                                    static=[table_element(stacking_scene(0).table)])
+    memory.observe("red", _pose(0.6, 0.1, 0.72), 0.0)
+    path = [(0.6, 0.1, 0.86), (0.6, 0.1, 0.80), (0.61, 0.1, 0.78),  # coming down, covering red
+            (0.61, 0.1, 0.83), (0.5, 0.0, 0.90), (0.45, -0.05, 0.78)]  # gripped at 0.78: up, across, down
+    seen = []
+    for k, hand in enumerate(path):
+        _tutor_hand_at(memory, hand, 0.1 * (k + 1))
+        memory.carried_by_tutor("red", "right", 0.1 * (k + 1))
+        seen.append(memory.pose("red")[:3, 3].copy())
+    assert memory.carrier("red") == "right"
+    np.testing.assert_allclose(seen[:3], [[0.6, 0.1, 0.72]] * 3, atol=1e-12, err_msg="not lifted before the grip")
+    np.testing.assert_allclose(seen[3], [0.6, 0.1, 0.77], atol=1e-12, err_msg="moves as the hand from the grip")
+    np.testing.assert_allclose(seen[4], [0.49, 0.0, 0.84], atol=1e-12)
+    np.testing.assert_allclose(seen[5], [0.44, -0.05, 0.72], atol=1e-12, err_msg="never into the table")
+    assert memory.objects["red"].last_update == 0.0, "a prediction is no sensor update"
+    memory.observe("red", _pose(0.45, -0.05, 0.72), 0.7)
+    assert memory.carrier("red") is None
+    np.testing.assert_allclose(memory.pose("red")[:3, 3], [0.45, -0.05, 0.72], atol=1e-12, err_msg="seen: the filter restarts")
+
+
+def test_an_object_the_robot_holds_is_not_carried_by_the_tutor(pom: PersistentObjectMemory):
+    pom.attach("red", "left")
+    before = pom.pose("red").copy()
+    _tutor_hand_at(pom, (0.45, 0.2, 0.80), 0.1)
+    pom.carried_by_tutor("red", "right", 0.1)
+    _tutor_hand_at(pom, (0.45, 0.2, 0.95), 0.2)
+    pom.carried_by_tutor("red", "right", 0.2)
+    assert pom.carrier("red") is None
+    np.testing.assert_allclose(pom.pose("red"), before)

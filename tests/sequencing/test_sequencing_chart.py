@@ -148,6 +148,12 @@ def test_the_left_hand_while_confirming_remembers_and_learns(chart, host):
     assert host.learned == 1 and active_configuration(chart) == ["await_instruction"]
 
 
+def test_awaiting_an_instruction_it_watches_the_tutor_and_the_table(chart, host):
+    """A camera aimed at the tutor's face all the time would miss a new demonstration on the table."""
+    learned(chart)
+    assert [(t.primitive, t.target) for t in host.running] == [("watch", None)]
+
+
 def test_the_right_hand_while_confirming_ignores_without_learning(chart, host):
     demonstrate(chart)
     posture(chart, Posture.RIGHT)

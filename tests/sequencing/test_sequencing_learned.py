@@ -153,6 +153,31 @@ def test_bound_the_other_way_round_it_ends_at_the_gmr_means_end(green_on_red, sk
     assert np.linalg.norm(green_on_red.value() - end) < green_on_red.movement.tolerance
 
 
+@pytest.mark.parametrize("spread_known", [True, False])
+def test_a_movement_that_gets_no_nearer_is_done_within_where_the_demonstrations_ended(make_rig, stacking_skill,
+                                                                                       spread_known):
+    """A tolerance it cannot meet (1 nm): by the timeout it is done if its error is within the GMR's
+    end spread, and fails once that spread is taken away."""
+    rig = make_rig()
+    rig.pick_up("red")
+    rig.pom.bind({"L1": "red", "L2": "green"})
+    movement = LearnedMovement(stacking_skill(SPACES[0]), tolerance=1e-9, timeout=0.5)
+
+    def forget_the_spread() -> None:
+        if not spread_known:
+            movement.end_spread = 0.0
+
+    status = rig.run(movement, max_time=40.0, each=forget_the_spread)
+    if spread_known:
+        assert status is Status.DONE, movement.failure
+        assert 0.0 < movement.end_spread < 0.02
+        assert any("within where the demonstrations ended" in line for line in rig.ctx.log)
+        assert rig.controller.active == {}
+    else:
+        assert status is Status.FAILED
+        assert "still off by" in movement.failure
+
+
 @pytest.mark.parametrize("linked, missing", [({"L1": "red"}, "L2"), ({"L2": "green"}, "L1"), ({}, "L1, L2")])
 def test_a_missing_linked_object_fails_with_a_reason(make_rig, stacking_skill, linked, missing):
     rig = make_rig()

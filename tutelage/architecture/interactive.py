@@ -31,6 +31,7 @@ from tutelage.description.tutor import TutorDescription
 from tutelage.learning.online_segmentation import OnlineSegmenter, SegmentEvent
 from tutelage.memory.procedural import FilledSequence, ProceduralMemory, SkillDoesNotFit, Step
 from tutelage.memory.skill_memory import SkillMemory
+from tutelage.perception.attention import Attention, tutor_at_an_object
 from tutelage.perception.motion_tracker import TrackerSettings
 from tutelage.scenarios.gestures import Gesture
 from tutelage.scenarios.scene import SceneDescription
@@ -325,6 +326,8 @@ class InteractiveSession:
             return None
         if kind == "look_at":
             return Gazing(task.target, self._look)
+        if kind == "watch":
+            return WatchingTheTutor(self.session.attention, self._look)
         if kind == "sequence":
             self._prepare(task)
             return None
@@ -411,3 +414,27 @@ class Gazing(Primitive):
 
     def tick(self, ctx) -> Status:
         return Status.DONE if ctx.time - self._since >= self.dwell else Status.RUNNING
+
+
+class WatchingTheTutor(Primitive):
+    """Look at the tutor, except while a tutor's hand is at an object: then follow the attention.
+
+    The robot awaiting an instruction must see the tutor's postures, which a head camera
+    sees only with the tutor in view, and also a new demonstration or objects being set
+    out and made salient, on the table. Never done: it runs until its state is left.
+    """
+
+    name = "watch the tutor"
+
+    def __init__(self, attention: Attention, look: Callable[[str | None], None]) -> None:
+        self.attention, self.look = attention, look
+
+    def start(self, ctx: RobotContext) -> None:
+        self.look("attention")
+
+    def tick(self, ctx: RobotContext) -> Status:
+        self.attention.waiting_for_tutor = not tutor_at_an_object(ctx.pom)
+        return Status.RUNNING
+
+    def stop(self, ctx: RobotContext) -> None:
+        self.attention.waiting_for_tutor = False

@@ -33,6 +33,8 @@ from tutelage.kinematics.tree import WORLD, KinematicTree, RobotKinematics
 
 REAPPEARANCE_GAP = 1.0
 """An object unseen for longer than this [s] restarts its filter where it is seen again."""
+GRIP_RISE = 0.01
+"""[m] a covering tutor hand that rises this far above its lowest point has gripped what it covers."""
 MISS_GAP = 0.25
 """Misses further apart than this [s] are separate stretches (a sensor saw it covered in between)."""
 
@@ -64,6 +66,10 @@ class ObjectRecord:
     filter: MedianLowPass = field(default_factory=MedianLowPass)
     missed_since: float | None = None
     last_missed: float | None = None
+    carrier: str | None = None
+    carry_start: np.ndarray | None = None
+    grip: np.ndarray | None = None
+    gripped: bool = False
 
 
 @dataclass(frozen=True)
@@ -157,9 +163,11 @@ class PersistentObjectMemory:
             self.objects[name].filter(pose[:3, 3], time)
             return
         record = self.objects[name]
-        if time - record.last_update > REAPPEARANCE_GAP:
+        if time - record.last_update > REAPPEARANCE_GAP or record.carrier is not None:
             record.filter.reset()
         record.last_update = time
+        record.carrier = record.carry_start = record.grip = None
+        record.gripped = False
         record.missed_since = record.last_missed = None
         if record.holder is not None:
             return
@@ -176,6 +184,35 @@ class PersistentObjectMemory:
         if record.last_missed is None or time - record.last_missed > MISS_GAP:
             record.missed_since = time
         record.last_missed = time
+
+    def carried_by_tutor(self, name: str, side: str, time: float) -> None:
+        """A sensor cannot see object `name` because the tutor's hand on `side` covers it while handling it.
+
+        The object is taken to move with that hand (the scene model's filter for
+        occlusion) until a sensor sees it again. The hand grips where it stops coming
+        down (its lowest point before it first rises by `GRIP_RISE`): from there the
+        object moves as the hand does; before, it stays where it was. It never sinks
+        into the table. Its confidence is not refreshed.
+        """
+        self.time = max(self.time, time)
+        record = self._record(name)
+        if self.tutor is None or record.holder is not None:
+            return
+        hand = self.tutor.parts[f"{side}_hand"]
+        if record.carrier != side:
+            record.carrier, record.carry_start, record.grip, record.gripped = side, self.pose(name), hand.copy(), False
+        record.gripped = record.gripped or hand[2] > record.grip[2] + GRIP_RISE
+        if not record.gripped and hand[2] <= record.grip[2]:
+            record.grip = hand.copy()
+        pose = record.carry_start.copy()
+        pose[:3, 3] += hand - record.grip
+        corners = record.description.proxy.corners() @ pose[:3, :3].T + pose[:3, 3]  # (n, 3) world
+        pose[2, 3] += max(0.0, self._floor_under(pose[:3, 3]) - float(corners[:, 2].min()))
+        self.tree.set_world_pose(name, pose)
+
+    def carrier(self, name: str) -> str | None:
+        """The side of the tutor's hand that is taken to carry object `name` unseen, or None."""
+        return self._record(name).carrier
 
     def unseen_for(self, name: str) -> float:
         """How long [s] sensors have been missing object `name` without a break.
@@ -275,6 +312,18 @@ class PersistentObjectMemory:
     def pose(self, frame: str) -> np.ndarray:
         """World pose, shape (4, 4), of any frame: robot link, object, feature point."""
         return self.tree.pose(frame)
+
+    def _floor_under(self, point: np.ndarray) -> float:
+        """World height [m] of the highest top of a static box (the table) under `point` (3,), or -inf."""
+        tops = [-math.inf]
+        for element in self.static.values():
+            if element.part.shape.kind != "box":
+                continue
+            local = element.pose[:3, :3].T @ (point - element.pose[:3, 3])
+            half = np.asarray(element.part.shape.size)
+            if np.all(np.abs(local[:2]) <= half[:2]):
+                tops.append(float(element.pose[2, 3] + abs(element.pose[2, :3]) @ half))
+        return max(tops)
 
     def _record(self, name: str) -> ObjectRecord:
         try:

@@ -127,3 +127,16 @@ class Attention:
         self.gaze_point = (np.array(points) * weights[:, None]).sum(axis=0) / weights.sum()
         self.target = names[int(np.argmax(weights))]
         return self.gaze_point
+
+
+def tutor_at_an_object(pom: PersistentObjectMemory, reach: float = 0.15) -> bool:
+    """Whether a tutor's hand is within `reach` [m] of an object, as the memory holds both.
+
+    With a hand at an object the tutor demonstrates, taps or shakes (the robot should
+    follow its attention); with none, the tutor may be asking by a posture, which a head
+    camera sees only with the tutor in view.
+    """
+    if pom.tutor is None:
+        return False
+    hands = [pom.tutor.parts[f"{side}_hand"] for side in ("left", "right")]
+    return any(np.linalg.norm(hand - pom.pose(name)[:3, 3]) < reach for hand in hands for name in pom.objects)

@@ -43,6 +43,8 @@ from tutelage.scenarios.world import World
 SKIN = "tutor:skin"
 HAND_COVER = 0.25
 """A moving tutor hand this close [m] to an unseen object is taken to handle (and cover) it."""
+CARRY_REACH = 0.12
+"""A handling tutor hand this close [m] to the centre of an object it covers is taken to carry it."""
 HANDLING_SPAN = 0.03
 HANDLING_WINDOW = 0.5
 """A tutor hand that moved over HANDLING_SPAN [m] within HANDLING_WINDOW [s] is handling what it is near."""
@@ -243,37 +245,67 @@ class HeadCamera:
         """Put a frame's detections into the POM: objects by `observe`, the tutor by `observe_tutor`.
 
         A known object that is not detected although it should show is reported as
-        missed (`_should_show`): it has been taken out of sight (hidden).
+        missed (`_should_show`): it has been taken out of sight (hidden). One that a
+        tutor's hand covers while handling it moves with that hand (`_carrier`), and is
+        missed where it would be out of the image or not covered.
         """
         detected = frame.objects()
         for name, detection in detected.items():
             self.pom.observe(name, detection.pose, frame.time)
         handling = self._handling_hands(frame.time)
         for name in self.pom.objects:
-            if name not in detected and self._should_show(name, frame, handling):
+            if name in detected:
+                continue
+            carrier = self._carrier(name, handling, frame)
+            if carrier is not None:
+                self.pom.carried_by_tutor(name, carrier, frame.time)
+                # carried out of the image, or to where no hand covers it: gone from sight
+                gone = self._pixel(name, frame) is None or self._in_front(name, frame) != "other"
+            else:
+                gone = self._should_show(name, frame, list(handling.values()))
+            if gone:
                 self.pom.missed(name, frame.time)
         parts = frame.tutor_parts()
         if parts:
             self.pom.observe_tutor(parts, frame.time)
 
-    def _handling_hands(self, time: float) -> list[np.ndarray]:
-        """The tutor's hands (world (3,), as the tutor model has them) that moved over `HANDLING_SPAN`
-        [m] within the last `HANDLING_WINDOW` seconds (a speed from two frames would alias a shake)."""
+    def _handling_hands(self, time: float) -> dict[str, np.ndarray]:
+        """The tutor's hands by side (world (3,), as the tutor model has them) that moved over
+        `HANDLING_SPAN` [m] within the last `HANDLING_WINDOW` seconds (a speed from two frames
+        would alias a shake)."""
         tutor = self.pom.tutor
         if tutor is None:
-            return []
-        moving = []
-        for part in ("left_hand", "right_hand"):
-            history = self._hand_history.setdefault(part, deque())
-            history.append((time, tutor.parts[part].copy()))
+            return {}
+        moving = {}
+        for side in ("left", "right"):
+            part = tutor.parts[f"{side}_hand"]
+            history = self._hand_history.setdefault(side, deque())
+            history.append((time, part.copy()))
             while time - history[0][0] > HANDLING_WINDOW:
                 history.popleft()
             positions = np.array([p for _, p in history])
             if np.max(np.ptp(positions, axis=0)) > HANDLING_SPAN:
-                moving.append(tutor.parts[part])
+                moving[side] = part
         return moving
 
-    def _should_show(self, name: str, frame: CameraFrame, handling: list[np.ndarray], margin: int = 8) -> bool:
+    def _carrier(self, name: str, handling: dict[str, np.ndarray], frame: CameraFrame) -> str | None:
+        """The side of the tutor's hand that carries unseen object `name`, or None.
+
+        A carry goes on while the object stays unseen; one begins when a handling hand
+        is within `CARRY_REACH` of the centre of an object in the image (the hand covers
+        what it grips). An object the robot holds is never the tutor's.
+        """
+        if self.pom.tutor is None or self.pom.holder(name) is not None:
+            return None
+        carrier = self.pom.carrier(name)
+        if carrier is not None or self._pixel(name, frame) is None:
+            return carrier
+        centre = self.pom.pose(feature_frame(name, "center"))[:3, 3]
+        near = {side: float(np.linalg.norm(hand - centre)) for side, hand in handling.items()}
+        side = min(near, key=near.get, default=None)
+        return side if side is not None and near[side] < CARRY_REACH else None
+
+    def _should_show(self, name: str, frame: CameraFrame, handling: list[np.ndarray]) -> bool:
         """Whether object `name` would show in `frame` if it were where it was last seen.
 
         It would if its last known centre projects into the image and the depth image
@@ -285,17 +317,32 @@ class HeadCamera:
         centre = self.pom.pose(feature_frame(name, "center"))[:3, 3]
         if any(np.linalg.norm(hand - centre) < HAND_COVER for hand in handling):
             return False
+        return self._pixel(name, frame) is not None and self._in_front(name, frame) in ("nothing", "static")
+
+    def _in_front(self, name: str, frame: CameraFrame) -> str:
+        """What the depth image shows in front of object `name`'s centre (in the image):
+        "nothing", "static" (the table) or "other" (a hand, another object)."""
+        centre = self.pom.pose(feature_frame(name, "center"))[:3, 3]
+        u, v = self._pixel(name, frame)
+        local = inverse_transform_points(frame.camera_pose, centre[None])[0]
+        seen = float(frame.depth[v, u])
+        if seen > local[2] - IN_FRONT:
+            return "nothing"
+        ray = (centre - frame.camera_pose[:3, 3]) / local[2]  # world step per metre of depth
+        static = any(abs(seen - depth) < IN_FRONT for depth in self._static_depths(frame.camera_pose[:3, 3], ray))
+        return "static" if static else "other"
+
+    def _pixel(self, name: str, frame: CameraFrame, margin: int = 8) -> tuple[int, int] | None:
+        """The pixel (u, v) where object `name`'s centre, as the POM has it, projects in `frame`;
+        None if that is behind the camera or within `margin` pixels of the border or beyond."""
+        centre = self.pom.pose(feature_frame(name, "center"))[:3, 3]
         local = inverse_transform_points(frame.camera_pose, centre[None])[0]
         if local[2] <= 0.1:
-            return False
+            return None
         u, v = self.intrinsics.project(local[None])[0]
         if not (margin <= u < self.intrinsics.width - margin and margin <= v < self.intrinsics.height - margin):
-            return False
-        seen = float(frame.depth[int(round(v)), int(round(u))])
-        if seen > local[2] - IN_FRONT:
-            return True
-        ray = (centre - frame.camera_pose[:3, 3]) / local[2]  # world step per metre of depth
-        return any(abs(seen - depth) < IN_FRONT for depth in self._static_depths(frame.camera_pose[:3, 3], ray))
+            return None
+        return int(round(u)), int(round(v))
 
     def _static_depths(self, origin: np.ndarray, ray: np.ndarray) -> list[float]:
         """Depths at which the ray origin + d * ray enters the POM's static boxes (the table)."""

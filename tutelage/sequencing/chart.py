@@ -15,7 +15,8 @@ The shape (ids as in `describe_chart`):
     confirm                   the robot looks at the tutor: left hand = remember, right = ignore
     learn                     host.learn(); then, eventless:
     request_demonstration       if the learner needs more (it looks at the tutor, asks), or
-    await_instruction           left hand = one-handed, both hands = bimanual
+    await_instruction           it watches the tutor (attention while a hand is at an object);
+                                left hand = one-handed, both hands = bimanual
     reproduce (parallel)
       movement                one compound per sequence of procedural memory:
         one_handed              one_handed_steps (history one_handed_resume)
@@ -55,7 +56,8 @@ class Task:
     """Something a state runs while it is active.
 
     state: id of the chart state that runs it; the primitive's events must carry it.
-    primitive: "attention", "segmentation", "look_at", "hold", "sequence" (prepare the
+    primitive: "attention", "segmentation", "look_at", "watch" (the tutor, or the attention
+        while a tutor's hand is at an object), "hold", "sequence" (prepare the
     learned skill for a sequence: slot it, optimise ahead) or a step kind of procedural
     memory ("reach", "grasp", "lift", "skill", "release", "place", "return").
     target: what a "look_at" looks at: "tutor", "L1", "L2".
@@ -294,8 +296,9 @@ def session_chart_class(memory: ProceduralMemory) -> type[SessionChart]:
     observing = _compound("observing", {"watching": watching, "segmenting": segmenting}, initial=True)
     chart.tasks["observing"] = (Task("observing", "attention"), Task("observing", "segmentation"))
     confirm, learn, request_demonstration, await_instruction = State(), State(), State(), State()
-    for state_id in ("confirm", "request_demonstration", "await_instruction"):
+    for state_id in ("confirm", "request_demonstration"):
         chart.tasks[state_id] = (Task(state_id, "look_at", target="tutor"),)
+    chart.tasks["await_instruction"] = (Task("await_instruction", "watch"),)
     failures = {**{f"{kind}_failed": State() for kind in (*STEP_FIELDS, "sequence")}, "linked_object_lost": State()}
     failure = _compound("failure", failures)
     sequences = {name: _sequence_state(sequence, chart, failures) for name, sequence in memory.sequences.items()}

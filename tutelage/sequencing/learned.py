@@ -106,7 +106,8 @@ class LearnedMovement(Primitive):
     Args:
         skill: the learned skill (its positional space relates L1 and L2).
         max_speed: [m/s] the fastest the task's target may move; slower skills keep their timing.
-        tolerance: [m] of the final relative position.
+        tolerance: [m] of the final relative position. A movement that cannot get
+            nearer by its timeout is done if it is within `end_spread`, else it fails.
         min_weight: the smallest per-axis weight (the loosest phase), in (0, 1].
         timeout: [s] after the (stretched) duration to reach the final position.
         optimisation: if given, optimises the movement's attractor vectors when it starts
@@ -133,6 +134,8 @@ class LearnedMovement(Primitive):
         self.angle: ViewedAngle | None = None
         self.keep: list[tuple[Task, np.ndarray, float]] = []
         self.landing: tuple[float, float, float] | None = None
+        self.end_spread = 0.0
+        """[m] the GMR's largest standard deviation at its end: where the demonstrations ended."""
         self._start = 0.0
 
     def prepare(self, ctx: RobotContext) -> bool:
@@ -215,7 +218,9 @@ class LearnedMovement(Primitive):
         """
         skill = self.skill
         period = skill.duration / (skill.time_steps - 1)
-        self.targets, self.weights = self._faded(skill.reproduce(), self.task.value(ctx.pom.tree))
+        series = skill.reproduce()
+        self.targets, self.weights = self._faded(series, self.task.value(ctx.pom.tree))
+        self.end_spread = float(np.sqrt(series.covariances[-1].diagonal().max()))
         speed = np.linalg.norm(np.diff(self.targets, axis=0), axis=1) / period
         self.stretch = max(1.0, float(speed.max()) / self.max_speed)
         if self.angle is not None:
@@ -315,6 +320,11 @@ class LearnedMovement(Primitive):
             return Status.DONE
         if t > self.duration + self.timeout:
             error = controller.error(self.task.key)
+            if error <= self.end_spread:
+                ctx.say(f"{self.name}: {error * 1000:.1f} mm off after {self.duration + self.timeout:.1f} s, "
+                        f"within where the demonstrations ended ({self.end_spread * 1000:.1f} mm)")
+                self.stop(ctx)
+                return Status.DONE
             return self.fail(ctx, f"{self.skill.task_space} still off by {error * 100:.1f} cm after "
                                   f"{self.duration + self.timeout:.1f} s")
         return Status.RUNNING
