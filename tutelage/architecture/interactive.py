@@ -31,7 +31,7 @@ from tutelage.description.tutor import TutorDescription
 from tutelage.learning.online_segmentation import OnlineSegmenter, SegmentEvent
 from tutelage.memory.procedural import FilledSequence, ProceduralMemory, SkillDoesNotFit, Step
 from tutelage.memory.skill_memory import SkillMemory
-from tutelage.perception.attention import Attention, tutor_at_an_object
+from tutelage.perception.attention import Attention
 from tutelage.perception.motion_tracker import TrackerSettings
 from tutelage.scenarios.gestures import Gesture
 from tutelage.scenarios.scene import SceneDescription
@@ -417,24 +417,24 @@ class Gazing(Primitive):
 
 
 class WatchingTheTutor(Primitive):
-    """Look at the tutor, except while a tutor's hand is at an object: then follow the attention.
+    """Follow the attention with the tutor kept in view (`Attention.expecting_tutor`).
 
     The robot awaiting an instruction must see the tutor's postures, which a head camera
-    sees only with the tutor in view, and also a new demonstration or objects being set
-    out and made salient, on the table. Never done: it runs until its state is left.
+    sees only with the tutor in view, and also a new demonstration or objects set out
+    and made salient on the table. Never done: it runs until its state is left.
     """
 
-    name = "watch the tutor"
+    name = "watch the tutor and the table"
 
     def __init__(self, attention: Attention, look: Callable[[str | None], None]) -> None:
         self.attention, self.look = attention, look
 
     def start(self, ctx: RobotContext) -> None:
         self.look("attention")
+        self.attention.expecting_tutor = True
 
     def tick(self, ctx: RobotContext) -> Status:
-        self.attention.waiting_for_tutor = not tutor_at_an_object(ctx.pom)
         return Status.RUNNING
 
     def stop(self, ctx: RobotContext) -> None:
-        self.attention.waiting_for_tutor = False
+        self.attention.expecting_tutor = False

@@ -28,7 +28,6 @@ from scipy.spatial.transform import Rotation
 from tutelage.architecture.session import Session
 from tutelage.description.robot import builtin_humanoid
 from tutelage.description.tutor import builtin_tutor
-from tutelage.perception.attention import tutor_at_an_object
 from tutelage.perception.motion_tracker import TrackerSettings
 from tutelage.scenarios.tutor import TutorError
 from tutelage.scenarios.tutor_script import TutorScript, load_script
@@ -68,8 +67,15 @@ class Watching:
         session.follow_attention()
 
     def step(self, session: Session) -> None:
-        at_object = tutor_at_an_object(session.pom, self.reach)
-        session.attention.waiting_for_tutor = session.world.time < self.greeting or not at_object
+        session.attention.waiting_for_tutor = session.world.time < self.greeting or not self._handling(session)
+
+    def _handling(self, session: Session) -> bool:
+        """Whether a tutor's hand is within `reach` of an object (as the POM holds both)."""
+        pom = session.pom
+        if pom.tutor is None:
+            return False
+        hands = [pom.tutor.parts[f"{side}_hand"] for side in ("left", "right")]
+        return any(np.linalg.norm(hand - pom.pose(name)[:3, 3]) < self.reach for hand in hands for name in pom.objects)
 
 
 class Progress:

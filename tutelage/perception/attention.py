@@ -33,7 +33,9 @@ class GazeSettings:
         border_start: fraction of the half field of view where the rise starts.
         hand_saliency: a tutor hand's saliency at `hand_speed` or faster (less when slower).
         head_saliency: the tutor head's saliency in the sum.
-        head_weight: its weight normally, and `waiting_head_weight` while waiting.
+        head_weight: its weight normally, `waiting_head_weight` while waiting (the robot
+            looks at the tutor) and `expecting_head_weight` while expecting (the tutor is
+            kept in view beside the salient objects: a posture may come, or a demonstration).
         default: where to look when nothing is salient (world, (3,)).
         tutor_default: where to look for a tutor not seen yet (world, (3,)).
     """
@@ -46,6 +48,7 @@ class GazeSettings:
     head_saliency: float = 0.15
     head_weight: float = 0.0
     waiting_head_weight: float = 400.0
+    expecting_head_weight: float = 10.0
     default: tuple[float, float, float] = (0.5, 0.0, 0.72)
     tutor_default: tuple[float, float, float] = (0.95, 0.0, 1.55)
 
@@ -76,6 +79,7 @@ class Attention:
         self.half_fov = np.array([math.atan(aspect * math.tan(math.radians(fovy_deg) / 2.0)), math.radians(fovy_deg) / 2.0])
         self.settings = settings
         self.waiting_for_tutor = False
+        self.expecting_tutor = False
         self.gaze_point = np.array(settings.default, dtype=float)
         self.target = "default"
 
@@ -115,7 +119,8 @@ class Attention:
                     names.append(f"tutor.{side}_hand")
         if points:
             weights = list(np.array(weights) * self.border_weights(np.array(points)))
-        head_weight = settings.waiting_head_weight if self.waiting_for_tutor else settings.head_weight
+        head_weight = (settings.waiting_head_weight if self.waiting_for_tutor
+                       else settings.expecting_head_weight if self.expecting_tutor else settings.head_weight)
         if self.pom.tutor is not None and head_weight > 0.0:
             points.append(self.pom.tutor.parts["head"])
             weights.append(settings.head_saliency * head_weight)
@@ -127,16 +132,3 @@ class Attention:
         self.gaze_point = (np.array(points) * weights[:, None]).sum(axis=0) / weights.sum()
         self.target = names[int(np.argmax(weights))]
         return self.gaze_point
-
-
-def tutor_at_an_object(pom: PersistentObjectMemory, reach: float = 0.15) -> bool:
-    """Whether a tutor's hand is within `reach` [m] of an object, as the memory holds both.
-
-    With a hand at an object the tutor demonstrates, taps or shakes (the robot should
-    follow its attention); with none, the tutor may be asking by a posture, which a head
-    camera sees only with the tutor in view.
-    """
-    if pom.tutor is None:
-        return False
-    hands = [pom.tutor.parts[f"{side}_hand"] for side in ("left", "right")]
-    return any(np.linalg.norm(hand - pom.pose(name)[:3, 3]) < reach for hand in hands for name in pom.objects)

@@ -15,7 +15,7 @@ The shape (ids as in `describe_chart`):
     confirm                   the robot looks at the tutor: left hand = remember, right = ignore
     learn                     host.learn(); then, eventless:
     request_demonstration       if the learner needs more (it looks at the tutor, asks), or
-    await_instruction           it watches the tutor (attention while a hand is at an object);
+    await_instruction           attention with the tutor kept in view;
                                 left hand = one-handed, both hands = bimanual
     reproduce (parallel)
       movement                one compound per sequence of procedural memory:
@@ -56,8 +56,8 @@ class Task:
     """Something a state runs while it is active.
 
     state: id of the chart state that runs it; the primitive's events must carry it.
-    primitive: "attention", "segmentation", "look_at", "watch" (the tutor, or the attention
-        while a tutor's hand is at an object), "hold", "sequence" (prepare the
+    primitive: "attention", "segmentation", "look_at", "watch" (the attention,
+        keeping the tutor in view), "hold", "sequence" (prepare the
     learned skill for a sequence: slot it, optimise ahead) or a step kind of procedural
     memory ("reach", "grasp", "lift", "skill", "release", "place", "return").
     target: what a "look_at" looks at: "tutor", "L1", "L2".
