@@ -57,6 +57,23 @@ class StaticElement:
 
 
 @dataclass
+class TutorCarry:
+    """An unseen object taken to move with a tutor's hand (`PersistentObjectMemory.carried_by_tutor`).
+
+    Attributes:
+        side: the hand's side.
+        start: the object's world pose (4, 4) when the cover began.
+        grip: the hand's world position (3,) where it gripped (its lowest so far, until `gripped`).
+        gripped: the hand has risen `GRIP_RISE` above `grip`: the grip is fixed.
+    """
+
+    side: str
+    start: np.ndarray
+    grip: np.ndarray
+    gripped: bool = False
+
+
+@dataclass
 class ObjectRecord:
     """What the POM knows of one object beyond its place in the tree."""
 
@@ -66,10 +83,7 @@ class ObjectRecord:
     filter: MedianLowPass = field(default_factory=MedianLowPass)
     missed_since: float | None = None
     last_missed: float | None = None
-    carrier: str | None = None
-    carry_start: np.ndarray | None = None
-    grip: np.ndarray | None = None
-    gripped: bool = False
+    carry: TutorCarry | None = None
 
 
 @dataclass(frozen=True)
@@ -163,11 +177,10 @@ class PersistentObjectMemory:
             self.objects[name].filter(pose[:3, 3], time)
             return
         record = self.objects[name]
-        if time - record.last_update > REAPPEARANCE_GAP or record.carrier is not None:
+        if time - record.last_update > REAPPEARANCE_GAP or record.carry is not None:
             record.filter.reset()
         record.last_update = time
-        record.carrier = record.carry_start = record.grip = None
-        record.gripped = False
+        record.carry = None
         record.missed_since = record.last_missed = None
         if record.holder is not None:
             return
@@ -199,20 +212,22 @@ class PersistentObjectMemory:
         if self.tutor is None or record.holder is not None:
             return
         hand = self.tutor.parts[f"{side}_hand"]
-        if record.carrier != side:
-            record.carrier, record.carry_start, record.grip, record.gripped = side, self.pose(name), hand.copy(), False
-        record.gripped = record.gripped or hand[2] > record.grip[2] + GRIP_RISE
-        if not record.gripped and hand[2] <= record.grip[2]:
-            record.grip = hand.copy()
-        pose = record.carry_start.copy()
-        pose[:3, 3] += hand - record.grip
+        if record.carry is None or record.carry.side != side:
+            record.carry = TutorCarry(side, self.pose(name), hand.copy())
+        carry = record.carry
+        carry.gripped = carry.gripped or hand[2] > carry.grip[2] + GRIP_RISE
+        if not carry.gripped and hand[2] <= carry.grip[2]:
+            carry.grip = hand.copy()
+        pose = carry.start.copy()
+        pose[:3, 3] += hand - carry.grip
         corners = record.description.proxy.corners() @ pose[:3, :3].T + pose[:3, 3]  # (n, 3) world
         pose[2, 3] += max(0.0, self._floor_under(pose[:3, 3]) - float(corners[:, 2].min()))
         self.tree.set_world_pose(name, pose)
 
     def carrier(self, name: str) -> str | None:
         """The side of the tutor's hand that is taken to carry object `name` unseen, or None."""
-        return self._record(name).carrier
+        carry = self._record(name).carry
+        return None if carry is None else carry.side
 
     def unseen_for(self, name: str) -> float:
         """How long [s] sensors have been missing object `name` without a break.

@@ -260,7 +260,8 @@ class HeadCamera:
             if carrier is not None:
                 self.pom.carried_by_tutor(name, carrier, frame.time)
                 # carried out of the image, or to where no hand covers it: gone from sight
-                gone = self._pixel(name, frame) is None or self._in_front(name, frame) != "other"
+                view = self._view(name, frame)
+                gone = view is None or self._in_front(frame, *view) != "other"
             else:
                 gone = self._should_show(name, frame, list(handling.values()))
             if gone:
@@ -298,10 +299,10 @@ class HeadCamera:
         if self.pom.tutor is None or self.pom.holder(name) is not None:
             return None
         carrier = self.pom.carrier(name)
-        if carrier is not None or self._pixel(name, frame) is None:
+        view = self._view(name, frame)
+        if carrier is not None or view is None:
             return carrier
-        centre = self.pom.pose(feature_frame(name, "center"))[:3, 3]
-        near = {side: float(np.linalg.norm(hand - centre)) for side, hand in handling.items()}
+        near = {side: float(np.linalg.norm(hand - view[0])) for side, hand in handling.items()}
         side = min(near, key=near.get, default=None)
         return side if side is not None and near[side] < CARRY_REACH else None
 
@@ -314,27 +315,17 @@ class HeadCamera:
         it (the tutor handles it and the hand covers it). Something else in front (a
         hand, another object) covers it: not missed.
         """
-        centre = self.pom.pose(feature_frame(name, "center"))[:3, 3]
-        if any(np.linalg.norm(hand - centre) < HAND_COVER for hand in handling):
+        view = self._view(name, frame)
+        if view is None or any(np.linalg.norm(hand - view[0]) < HAND_COVER for hand in handling):
             return False
-        return self._pixel(name, frame) is not None and self._in_front(name, frame) in ("nothing", "static")
+        return self._in_front(frame, *view) in ("nothing", "static")
 
-    def _in_front(self, name: str, frame: CameraFrame) -> str:
-        """What the depth image shows in front of object `name`'s centre (in the image):
-        "nothing", "static" (the table) or "other" (a hand, another object)."""
-        centre = self.pom.pose(feature_frame(name, "center"))[:3, 3]
-        u, v = self._pixel(name, frame)
-        local = inverse_transform_points(frame.camera_pose, centre[None])[0]
-        seen = float(frame.depth[v, u])
-        if seen > local[2] - IN_FRONT:
-            return "nothing"
-        ray = (centre - frame.camera_pose[:3, 3]) / local[2]  # world step per metre of depth
-        static = any(abs(seen - depth) < IN_FRONT for depth in self._static_depths(frame.camera_pose[:3, 3], ray))
-        return "static" if static else "other"
-
-    def _pixel(self, name: str, frame: CameraFrame, margin: int = 8) -> tuple[int, int] | None:
-        """The pixel (u, v) where object `name`'s centre, as the POM has it, projects in `frame`;
-        None if that is behind the camera or within `margin` pixels of the border or beyond."""
+    def _view(
+        self, name: str, frame: CameraFrame, margin: int = 8
+    ) -> tuple[np.ndarray, np.ndarray, tuple[int, int]] | None:
+        """Where object `name`'s centre, as the POM has it, is for `frame`: world (3,), camera
+        frame (3,) and pixel (u, v); None if behind the camera or within `margin` pixels of the
+        image border or beyond."""
         centre = self.pom.pose(feature_frame(name, "center"))[:3, 3]
         local = inverse_transform_points(frame.camera_pose, centre[None])[0]
         if local[2] <= 0.1:
@@ -342,7 +333,17 @@ class HeadCamera:
         u, v = self.intrinsics.project(local[None])[0]
         if not (margin <= u < self.intrinsics.width - margin and margin <= v < self.intrinsics.height - margin):
             return None
-        return int(round(u)), int(round(v))
+        return centre, local, (int(round(u)), int(round(v)))
+
+    def _in_front(self, frame: CameraFrame, centre: np.ndarray, local: np.ndarray, pixel: tuple[int, int]) -> str:
+        """What the depth image shows in front of a point in the image (as `_view` gives it):
+        "nothing", "static" (the table) or "other" (a hand, another object)."""
+        seen = float(frame.depth[pixel[1], pixel[0]])
+        if seen > local[2] - IN_FRONT:
+            return "nothing"
+        ray = (centre - frame.camera_pose[:3, 3]) / local[2]  # world step per metre of depth
+        static = any(abs(seen - depth) < IN_FRONT for depth in self._static_depths(frame.camera_pose[:3, 3], ray))
+        return "static" if static else "other"
 
     def _static_depths(self, origin: np.ndarray, ray: np.ndarray) -> list[float]:
         """Depths at which the ray origin + d * ray enters the POM's static boxes (the table)."""
