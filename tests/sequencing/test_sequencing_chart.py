@@ -122,8 +122,9 @@ def test_a_segment_cannot_end_before_it_starts():
 
 
 def test_the_session_starts_observing_with_attention_and_segmentation(chart, host):
+    """Watching, it also watches for the tutor (kept in view once a skill exists: an instruction may come)."""
     assert active_configuration(chart) == ["observing", "watching"]
-    assert [task.primitive for task in host.running] == ["attention", "segmentation"]
+    assert [task.primitive for task in host.running] == ["attention", "segmentation", "watch"]
 
 
 def test_reproduction_asked_before_learning_stays_observing_and_says_so(chart, host):
@@ -220,7 +221,7 @@ def test_the_finished_sequence_returns_to_observing_with_its_outcome(chart, host
     for state in ONE_HANDED:
         converge(chart, state)
     assert active_configuration(chart) == ["observing", "watching"] and chart.outcome == "one_handed_done"
-    assert host.running_states() == {"observing"}
+    assert host.running_states() == {"observing", "watching"}
 
 
 def test_a_convergence_of_another_state_moves_nothing(chart):

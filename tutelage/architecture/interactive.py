@@ -29,6 +29,7 @@ from tutelage.description.robot import RobotDescription
 from tutelage.description.shapes import Sphere
 from tutelage.description.tutor import TutorDescription
 from tutelage.learning.online_segmentation import OnlineSegmenter, SegmentEvent
+from tutelage.memory.pom import PersistentObjectMemory
 from tutelage.memory.procedural import FilledSequence, ProceduralMemory, SkillDoesNotFit, Step
 from tutelage.memory.skill_memory import SkillMemory
 from tutelage.perception.attention import Attention
@@ -71,6 +72,10 @@ TUTOR_HAND = Sphere(0.045)
 AT_REST = 1.5
 """[s] a demonstration goes on this long after its segment, the moved object at rest where it
 was put: the relation the movement ends in is the one the demonstrations agree on most."""
+RAISING_BELOW_SHOULDER = 0.4
+"""[m] a tutor's hand this far below its shoulder, or higher, is going up to a posture ..."""
+HAND_AT_OBJECT = 0.15
+"""[m] ... unless it is this near an object (it lifts the object)."""
 LOST_CONFIDENCE = 0.2
 """A linked object whose confidence (eq. 1) falls below this is lost."""
 
@@ -327,7 +332,7 @@ class InteractiveSession:
         if kind == "look_at":
             return Gazing(task.target, self._look)
         if kind == "watch":
-            return WatchingTheTutor(self.session.attention, self._look)
+            return WatchingTheTutor(self.session.attention, self._look, self.has_skill)
         if kind == "sequence":
             self._prepare(task)
             return None
@@ -417,24 +422,44 @@ class Gazing(Primitive):
 
 
 class WatchingTheTutor(Primitive):
-    """Follow the attention with the tutor kept in view (`Attention.expecting_tutor`).
+    """Follow the attention, with the tutor kept in view (`Attention.expecting_tutor`) while an
+    instruction may come (`expecting`: a skill has been learned), and look at the tutor
+    (`Attention.waiting_for_tutor`) while a hand goes up away from the objects.
 
-    The robot awaiting an instruction must see the tutor's postures, which a head camera
-    sees only with the tutor in view, and also a new demonstration or objects set out
-    and made salient on the table. Never done: it runs until its state is left.
+    The robot must then see a new demonstration or objects set out and made salient on the
+    table, and the tutor's postures, which a head camera sees only with the tutor in view:
+    the table's objects and a raised hand do not fit in its view together. Never done: it
+    runs until its state is left.
     """
 
     name = "watch the tutor and the table"
 
-    def __init__(self, attention: Attention, look: Callable[[str | None], None]) -> None:
-        self.attention, self.look = attention, look
+    def __init__(self, attention: Attention, look: Callable[[str | None], None], expecting: Callable[[], bool]) -> None:
+        self.attention, self.look, self.expecting = attention, look, expecting
 
     def start(self, ctx: RobotContext) -> None:
         self.look("attention")
-        self.attention.expecting_tutor = True
 
     def tick(self, ctx: RobotContext) -> Status:
+        expecting = self.expecting()
+        self.attention.expecting_tutor = expecting
+        self.attention.waiting_for_tutor = expecting and self._hand_going_up(ctx.pom)
         return Status.RUNNING
 
+    @staticmethod
+    def _hand_going_up(pom: PersistentObjectMemory) -> bool:
+        """Whether a tutor's hand is up near its shoulder, away from every object: a posture is
+        coming, which the camera sees only with the tutor in view (no object and the raised
+        hand fit in its view together)."""
+        tutor = pom.tutor
+        if tutor is None:
+            return False
+        for side in ("left", "right"):
+            hand = tutor.parts[f"{side}_hand"]
+            up = hand[2] > tutor.parts[f"{side}_shoulder"][2] - RAISING_BELOW_SHOULDER
+            if up and all(np.linalg.norm(hand - pom.pose(name)[:3, 3]) > HAND_AT_OBJECT for name in pom.objects):
+                return True
+        return False
+
     def stop(self, ctx: RobotContext) -> None:
-        self.attention.expecting_tutor = False
+        self.attention.expecting_tutor = self.attention.waiting_for_tutor = False

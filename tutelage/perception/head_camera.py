@@ -247,7 +247,7 @@ class HeadCamera:
         A known object that is not detected although it should show is reported as
         missed (`_should_show`): it has been taken out of sight (hidden). One that a
         tutor's hand covers while handling it moves with that hand (`_carrier`), and is
-        missed where it would be out of the image or not covered.
+        missed where it would be out of the image, or uncovered once the hand is still.
         """
         detected = frame.objects()
         for name, detection in detected.items():
@@ -259,9 +259,9 @@ class HeadCamera:
             carrier = self._carrier(name, handling, frame)
             if carrier is not None:
                 self.pom.carried_by_tutor(name, carrier, frame.time)
-                # carried out of the image, or to where no hand covers it: gone from sight
+                # Carried out of the image, or uncovered where a hand that no longer moves put it: gone from sight.
                 view = self._view(name, frame)
-                gone = view is None or self._in_front(frame, *view) != "other"
+                gone = view is None or (carrier not in handling and self._in_front(frame, *view) != "other")
             else:
                 gone = self._should_show(name, frame, list(handling.values()))
             if gone:

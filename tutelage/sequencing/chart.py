@@ -10,12 +10,13 @@ so a preempted or finished state never leaves a primitive running.
 The shape (ids as in `describe_chart`):
 
     observing                 attention and segmentation run
-      watching                a raised hand is an instruction (guarded: a skill exists)
+      watching                a raised hand is an instruction (guarded: a skill exists);
+                              with a skill, the tutor is kept in view, looked at as a hand goes up
       segmenting              the tutor is demonstrating; postures mean nothing here
     confirm                   the robot looks at the tutor: left hand = remember, right = ignore
     learn                     host.learn(); then, eventless:
     request_demonstration       if the learner needs more (it looks at the tutor, asks), or
-    await_instruction           attention with the tutor kept in view;
+    await_instruction           as in watching;
                                 left hand = one-handed, both hands = bimanual
     reproduce (parallel)
       movement                one compound per sequence of procedural memory:
@@ -57,7 +58,7 @@ class Task:
 
     state: id of the chart state that runs it; the primitive's events must carry it.
     primitive: "attention", "segmentation", "look_at", "watch" (the attention,
-        keeping the tutor in view), "hold", "sequence" (prepare the
+        keeping the tutor in view once a skill is learned), "hold", "sequence" (prepare the
     learned skill for a sequence: slot it, optimise ahead) or a step kind of procedural
     memory ("reach", "grasp", "lift", "skill", "release", "place", "return").
     target: what a "look_at" looks at: "tutor", "L1", "L2".
@@ -298,7 +299,8 @@ def session_chart_class(memory: ProceduralMemory) -> type[SessionChart]:
     confirm, learn, request_demonstration, await_instruction = State(), State(), State(), State()
     for state_id in ("confirm", "request_demonstration"):
         chart.tasks[state_id] = (Task(state_id, "look_at", target="tutor"),)
-    chart.tasks["await_instruction"] = (Task("await_instruction", "watch"),)
+    for state_id in ("watching", "await_instruction"):  # where an instruction may come
+        chart.tasks[state_id] = (Task(state_id, "watch"),)
     failures = {**{f"{kind}_failed": State() for kind in (*STEP_FIELDS, "sequence")}, "linked_object_lost": State()}
     failure = _compound("failure", failures)
     sequences = {name: _sequence_state(sequence, chart, failures) for name, sequence in memory.sequences.items()}
