@@ -7,6 +7,7 @@ viewer's tests.
 
 import pytest
 
+from tutelage.architecture.interactive import DemonstrationRecord
 from tutelage.architecture.learned_stacking import run_learned_stacking
 from tutelage.scenarios.success import check_stacking
 from tutelage.sequencing.movement_planning import PREDICTION_TOLERANCE
@@ -33,6 +34,21 @@ def test_asked_before_anything_was_learned_the_robot_says_so_and_keeps_observing
     assert any("I have not learned anything yet" in line for line in interactive.ctx.log)
     assert interactive.summary()["configuration"][0] == "observing"
     assert not interactive.roles
+
+
+def test_a_confirmed_segment_that_is_no_demonstration_at_learning_time_is_said_not_raised(instructed):
+    """Learning re-reads the window on to where the object rests; what it finds there is a verdict, not a crash."""
+    interactive = instructed("one")
+    try:
+        interactive.run(0.5)
+        record = DemonstrationRecord(0.1, 0.4, "right_hand", "cyan", {})
+        interactive._pending = (record, "demonstration 1")
+        interactive.learn()
+    finally:
+        interactive.close()
+    assert record.verdict.startswith("not a demonstration: demonstration 1: cyan was moved, but the linked objects are")
+    assert any("I cannot learn from that after all" in line for line in interactive.ctx.log)
+    assert interactive.learner.skill is None and interactive.reports == []
 
 
 @pytest.mark.slow

@@ -290,8 +290,13 @@ class InteractiveSession:
         record, label = self._pending
         self._pending = None
         memory, end = self.session.perception.short_term, min(record.end + AT_REST, self.session.world.time)
-        demonstration = demonstration_from_memory(memory, self.session.pom, record.start, end, record.moved,
-                                                  label, linked_at=record.end)
+        try:  # the window now reaches on to where the object rests, and may tell otherwise
+            demonstration = demonstration_from_memory(memory, self.session.pom, record.start, end, record.moved,
+                                                      label, linked_at=record.end)
+        except NotADemonstration as why:
+            record.verdict = f"not a demonstration: {why}"
+            self.log(f"I cannot learn from that after all: {why}.")
+            return
         report = self.learner.remember(demonstration)
         self.reports.append(report)
         record.verdict, record.metric, record.ranking, record.request = (
