@@ -13,7 +13,18 @@ import pytest
 from tutelage.description.robot import builtin_humanoid
 from tutelage.kinematics.configuration import Configuration
 from tutelage.kinematics.ik import Goal, NullSpaceIK
-from tutelage.kinematics.tasks import Gaze, GazeKey, Inclination, Orientation, Polar, Position, Posture, Tilt, ViewedAngle
+from tutelage.kinematics.tasks import (
+    Gaze,
+    GazeKey,
+    Inclination,
+    Orientation,
+    Polar,
+    Position,
+    Posture,
+    Stacked,
+    Tilt,
+    ViewedAngle,
+)
 from tutelage.kinematics.tree import WORLD, KinematicTree, RobotKinematics
 from tutelage.learning.demonstration import FEATURE_POINTS, Demonstration, ObjectTrack
 from tutelage.learning.task_space_pool import TaskSpace, project
@@ -75,6 +86,8 @@ TASKS = {
     "orientation in world": lambda t: Orientation("l_hand"),
     "posture": lambda t: Posture([2, 5, 11], t.robot.nv),
     "gaze": lambda t: Gaze("head_camera_optical", "marker"),
+    "stacked position and viewed angle": lambda t: Stacked(Position("cup.top", relative_to="saucer.top"),
+                                                           ViewedAngle("cup", relative_to="saucer")),
 }
 
 
@@ -183,3 +196,14 @@ def test_tasks_on_the_same_coordinates_share_their_key() -> None:
     assert Inclination("red", (0, 0, 2)).key == Inclination("red", (0, 0, 1)).key, "axes are directions"
     assert Posture([1, 4], 16, name="a").key == Posture([1, 4], 16, name="b").key, "names only display"
     assert Gaze("cam", "red").key == GazeKey("cam", "red")
+
+
+def test_a_stacked_task_is_its_parts_one_after_another(tree: KinematicTree) -> None:
+    position, angle = Position("cup.top", relative_to="saucer.top"), ViewedAngle("cup", relative_to="saucer")
+    stacked = Stacked(position, angle)
+    assert stacked.dim == 4 and list(stacked.periodic) == [False, False, False, True]
+    value = stacked.value(tree)
+    np.testing.assert_allclose(value, np.concatenate([position.value(tree), angle.value(tree)]))
+    target = value + [0.01, 0.0, 0.0, 2.0 * np.pi + 0.1]  # the angle a full turn and 0.1 rad on
+    np.testing.assert_allclose(stacked.difference(target, value), [0.01, 0.0, 0.0, 0.1], atol=1e-12)
+    assert stacked.key == Stacked(position, angle).key != Stacked(angle, position).key

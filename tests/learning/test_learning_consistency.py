@@ -46,6 +46,12 @@ def test_ranking_is_best_first_and_stable_on_ties():
     assert [s.name for s in rank(scores)] == ["b", "a", "c"]
 
 
+def test_ties_are_ordered_by_the_tie_break():
+    scores = [SpaceScore(n, v, np.ones(1)) for n, v in (("a", 1.0), ("b", 3.0), ("c", 1.0 + 1e-12), ("d", 0.5))]
+    second = {"a": 0.1, "b": 0.0, "c": 0.9, "d": 1.0}
+    assert [s.name for s in rank(scores, tie_break=lambda s: second[s.name])] == ["b", "c", "a", "d"]
+
+
 def test_one_demonstration_has_no_inter_trial_variance():
     with pytest.raises(ValueError, match="at least 2 demonstrations, got 1"):
         inter_trial_variance(np.zeros((1, 10, 3)))

@@ -48,6 +48,19 @@ def test_pouring_selects_top_to_top(seed):
     assert [s.name for s in selection.angles] == ["L1.angle@L2", "L2.angle@L1"]
 
 
+@pytest.mark.parametrize("seed", SEEDS)
+def test_pouring_from_one_bottle_ties_the_bottles_own_points_and_their_mirrors_order_them(seed):
+    """In the bottle's own frame its three feature points differ by a constant: L2.top@L1.* tie;
+    their mirrors, the bottle's points seen from the glass, tell them apart."""
+    demonstrations = pouring_demonstrations(5, np.random.default_rng(seed), bottle_height=0.21)
+    selection = select_task_space(demonstrations, include_angle=True)
+    scores = selection.scores()
+    twins = [f"L2.top@L1.{p}" for p in ("top", "center", "bottom")]
+    assert scores[twins[0]] == pytest.approx(scores[twins[1]], rel=1e-9) == pytest.approx(scores[twins[2]], rel=1e-9)
+    ranked = [s.name for s in selection.positions if s.name in twins]
+    assert ranked == sorted(twins, key=lambda n: -scores[f"L1.{n.split('.')[-1]}@L2.top"])
+
+
 def _tutor_stream(demonstration):
     """A demonstration inside a tutor stream: reach the object, carry it, let go, retreat.
 

@@ -91,7 +91,7 @@ def test_a_skill_with_orientation_fits_a_slot_that_needs_one(memory):
 
 def test_a_slot_relating_other_linked_objects_names_the_skill_and_sequence(memory):
     sequence = memory["one_handed"]
-    other = SkillSlot(("L1", "L3"), {"L1": "left"}, (), False)
+    other = SkillSlot(("L1", "L3"), {"L1": "left"}, (), False, True)
     steps = tuple(replace(s, slot=other) if s.slot else s for s in sequence.steps)
     with pytest.raises(SkillDoesNotFit, match=r"skill 'stacking' \(task space L1.bottom@L2.top\).*one_handed.*L1 and L3"):
         replace(sequence, steps=steps).check_fits(_skill())
@@ -134,6 +134,8 @@ def test_the_shipped_pouring_needs_a_skill_with_an_angle_model():
          r"sequences.bimanual.instruction: 'left_hand_raised' asks for sequence 'one_handed' already"),
         ('version = 1', 'version = 2', r": version: expected 1, got 2"),
         ('needs_orientation = false', 'needs_orientation = 0', r"needs_orientation: expected true or false"),
+        ('touch = true', 'touch = "yes"', r"one_handed.steps\[3\].touch: expected true or false"),
+        ('touch = true\n', '', r"one_handed.steps\[3\].touch: missing; expected true or false"),
     ],
 )
 def test_a_bad_field_is_named_with_the_file(tmp_path, old, new, message):

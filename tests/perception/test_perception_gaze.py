@@ -1,6 +1,7 @@
 """The gaze point of eq. (2): saliency- and border-weighted, confident objects only, the tutor when waiting."""
 
 import numpy as np
+import pytest
 
 from tutelage.description.robot import builtin_humanoid
 from tutelage.memory.pom import PersistentObjectMemory, TutorState
@@ -64,3 +65,31 @@ def test_waiting_for_the_tutor_looks_at_the_head():
     attention.waiting_for_tutor = True
     gaze = attention.update()
     assert attention.target == "tutor.head" and np.linalg.norm(gaze - head) < 0.05
+
+
+def _pointing_tutor(pom: PersistentObjectMemory, hand: np.ndarray, time: float) -> None:
+    """A tutor whose right arm is stretched from its shoulder to `hand` (3,), held still."""
+    shoulder = np.array([0.95, -0.2, 1.35])
+    parts = {"head": np.array([1.0, 0.0, 1.6]), "left_hand": np.array([0.95, 0.25, 0.9]), "right_hand": hand,
+             "left_shoulder": np.array([0.95, 0.2, 1.35]), "right_shoulder": shoulder}
+    pom.tutor = TutorState(time, np.zeros(19), np.eye(4), parts, frozenset(parts))
+
+
+@pytest.mark.parametrize("holding", [False, True])
+def test_a_still_stretched_arm_points_unless_its_hand_holds_something(holding):
+    """A bottle held still over a glass while it pours is not a point at what lies beyond."""
+    pom, attention = _attention({"red": (0.45, 0.18), "green": (0.45, -0.18)}, {})
+    green = pom.pose("green")[:3, 3] + [0.0, 0.0, 0.05]
+    shoulder = np.array([0.95, -0.2, 1.35])
+    hand = shoulder + 0.55 * (green - shoulder) / np.linalg.norm(green - shoulder)
+    held = np.eye(4)
+    held[:3, 3] = hand + [0.0, 0.028 + 0.01, -0.04]  # red's side touches the palm
+    saliency = attention.saliency
+    for k in range(11):
+        now = 1.0 + 0.1 * k
+        pom.observe("green", pom.pose("green"), now)
+        pom.observe("red", held if holding else pom.pose("red"), now)
+        _pointing_tutor(pom, hand, now)
+        saliency.update(now)
+    pointed = {name for _, name, cue in saliency.cues if cue == "pointed at"}
+    assert pointed == (set() if holding else {"green"})

@@ -23,6 +23,7 @@ from tutelage.learning.synthetic import pouring_demonstrations
 from tutelage.learning.task_space_pool import CAMERA_AXIS
 from tutelage.memory.pom import feature_frame
 from tutelage.sequencing.learned import ALIGNED, RIM_CLEARANCE, LearnedMovement
+from tutelage.sequencing.movement_planning import MovementOptimisation
 from tutelage.sequencing.kinematic import KinematicRobot
 from tutelage.sequencing.primitive import Sequence, Status
 from tutelage.sequencing.scripted import Grasp, Lift, ReachPreGrasp
@@ -133,8 +134,7 @@ def test_the_weights_are_smallest_where_the_gmr_spread_is_largest(red_on_green, 
     """W_t ~ Sigma_t^-1 per axis: sorted by the GMR's spread (largest first), the weights never decrease."""
     movement = red_on_green.movement
     spread = np.sqrt(np.einsum("tii->ti", skill.reproduce().covariances)).ravel()
-    steps = np.arange(skill.time_steps) * movement.duration / (skill.time_steps - 1)
-    weights = np.array([movement.target_at(t)[1] for t in steps]).ravel()
+    weights = np.array([movement.target_at(t)[1] for t in movement.clock]).ravel()  # at the skill's steps
     order = np.argsort(-spread)
     assert np.all(np.diff(weights[order]) >= -1e-12)
     assert weights[order[0]] < weights[order[-1]]
@@ -262,13 +262,21 @@ def test_a_movement_that_returns_brings_the_object_back_by_the_robots_own_offset
     np.testing.assert_allclose(movement.targets[pouring], means[pouring], atol=0.002)  # over the glass as demonstrated
 
 
-def test_optimising_a_movement_with_an_angle_model_fails_with_a_reason(make_rig):
+def test_an_optimised_pour_drives_the_position_and_the_angle_as_one_vector(make_rig):
+    """Optimised, the attractor vectors are (K, 4): the bottle's mouth over the glass and its viewed angle."""
+    skill = pouring_skill()
     rig = make_rig()
+    rig.pick_up("red")
     rig.pom.bind({"L1": "red", "L2": "green"})
-    movement = LearnedMovement(pouring_skill(), optimisation=lambda movement, ctx: None)
-    assert rig.run(movement, max_time=1.0) is Status.FAILED
-    assert movement.failure == f"{movement.name}: optimising a movement with an angle model is not built yet"
-    assert rig.controller.active == {}
+    movement = LearnedMovement(skill, optimisation=MovementOptimisation(iterations=6))
+    angles = []
+    assert rig.run(movement, max_time=40.0,
+                   each=lambda: angles.append(movement.angle.value(rig.controller.configuration.tree)[0])) is Status.DONE
+    assert movement.optimised.attractors.shape == (MovementOptimisation().attractors, 4)
+    assert movement.optimised.after["total"] < movement.optimised.before["total"]
+    demonstrated = skill.reproduce_angle().means[:, 0]
+    assert max(angles) == pytest.approx(demonstrated.max(), abs=0.15), "tipped as far as the demonstrations"
+    assert abs(angles[-1] - demonstrated[-1]) < 0.05, "and back"
 
 
 def test_a_skill_without_an_angle_model_says_so_when_asked_for_its_angle(skill):

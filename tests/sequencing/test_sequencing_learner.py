@@ -6,6 +6,7 @@ import pytest
 from tutelage.architecture.session import table_element
 from tutelage.description.robot import builtin_humanoid
 from tutelage.learning import synthetic
+from tutelage.learning.demonstration import Demonstration, ObjectTrack
 from tutelage.memory.pom import PersistentObjectMemory
 from tutelage.memory.short_term import ShortTermMemory
 from tutelage.scenarios.scene import Table, stacking_scene
@@ -159,3 +160,22 @@ def test_an_object_tipped_over_another_does_not_stand_on_it():
     pom.observe("green", green, 0.0)
     assert support_gap_at(pom, "red", {"red": upright, "green": green}) == pytest.approx(0.007, abs=1e-6)
     assert support_gap_at(pom, "red", {"red": tipped, "green": green}) > 0.09  # the table, far below
+
+
+@pytest.mark.parametrize("seed", [0, 1])
+def test_pours_that_agree_while_pouring_need_no_more_though_each_ends_where_its_bottle_stood(seed):
+    learner = SkillLearner("pouring", include_angle=True, seed=seed)
+    reports = [learner.remember(d) for d in synthetic.pouring_demonstrations(5, np.random.default_rng(seed))]
+    assert reports[-1].skill.task_space in {"L1.top@L2.top", "L2.top@L1.top"}
+    assert reports[-1].request is None
+
+
+def test_demonstrations_that_agree_nowhere_ask_for_more():
+    demonstrations = synthetic.stacking_demonstrations(4, np.random.default_rng(4))
+    scattered = []
+    for k, d in enumerate(demonstrations):  # each put down 3 cm further along y than the one before
+        l1 = ObjectTrack(d.l1.positions + [0.0, 0.03 * k, 0.0], d.l1.rotations, d.l1.feature_points)
+        scattered.append(Demonstration(d.times, l1, d.l2, d.label))
+    learner = SkillLearner("stacking", task_space="L1.bottom@L2.top")
+    reports = [learner.remember(d) for d in scattered]
+    assert "agree nowhere closer than" in reports[-1].request

@@ -386,7 +386,8 @@ class InteractiveSession:
         assert step is not None
         if step.kind == "skill":
             assert self.filled is not None
-            return LearnedMovement(self.filled.skill, optimisation=self.planned)
+            assert step.slot is not None
+            return LearnedMovement(self.filled.skill, optimisation=self.planned, touch=step.slot.touch)
         return scripted_primitive(step, self.roles, self.homes, self.session.world.scene.table.height)
 
     # -- the result ----------------------------------------------------------------------

@@ -48,17 +48,19 @@ def run_learned_pouring(
     skills: str | Path | None = None,
     echo: Callable[[str], None] | None = print,
     observers: Sequence[Callable[[Session], None]] = (),
+    optimise: bool = True,
 ) -> dict[str, Any]:
     """The whole interactive pouring session; returns its JSON-ready result.
 
-    `skills`: the skill memory's folder (a temporary one if None).
+    `skills`: the skill memory's folder (a temporary one if None). `optimise`: the learned
+    movement's attractor vectors are optimised (Sect. 5.2), planned ahead; else the GMR is tracked.
     """
     started = wallclock.perf_counter()
     taught = load_script(script, seed)
     interactive = InteractiveSession(
         builtin_humanoid(), taught.scene, builtin_tutor(), list(taught.steps) + pouring_instruction(BOTTLE, GLASS),
         ProceduralMemory.shipped("pouring"), "pouring", skills=skills, sensor=sensor, tracker=tracker, seed=seed,
-        echo=echo, include_angle=True,
+        echo=echo, include_angle=True, optimise=optimise,
     )
     outcome, tutor_failure = play(interactive, MAX_TIME, observers)
     measured = check_pouring(interactive.session.world, BOTTLE, GLASS)

@@ -147,7 +147,7 @@ def _run_pouring(options: dict[str, Any], observers: Sequence[Observer], echo: E
     from tutelage.architecture.learned_pouring import run_learned_pouring
 
     return run_learned_pouring(options["seed"], sensor=options["sensor"], tracker=tracker_settings(options),
-                               echo=echo, observers=observers)
+                               echo=echo, observers=observers, optimise=options["movement"] == "optimised")
 
 
 def _pouring_summary(result: dict[str, Any]) -> str:
@@ -221,6 +221,11 @@ def _learned_script_summary(result: dict[str, Any]) -> str:
     )
 
 
+MOVEMENTS = {
+    "tracked": "the GMR mean tracked, the start offset faded out",
+    "optimised": "attractor vectors optimised by R-Prop (eq. 10), planned while the robot reaches and lifts",
+}
+
 SCENARIOS: dict[str, Scenario] = {
     "stacking": Scenario(
         "stacking",
@@ -241,14 +246,7 @@ SCENARIOS: dict[str, Scenario] = {
                 "the task space of the learned skill",
             ),
             "sensor": Option(dict(SENSORS), "tracker", "how the robot sees"),
-            "movement": Option(
-                {
-                    "tracked": "the GMR mean tracked, the start offset faded out",
-                    "optimised": "attractor vectors optimised by R-Prop (eq. 10), planned while the robot reaches and lifts",
-                },
-                "tracked",
-                "how the learned movement is made",
-            ),
+            "movement": Option(MOVEMENTS, "tracked", "how the learned movement is made"),
             "tutor": Option(
                 {
                     "none": "no tutor",
@@ -267,7 +265,10 @@ SCENARIOS: dict[str, Scenario] = {
         "(paper Sect. 6.2)",
         _run_pouring,
         _pouring_summary,
-        {"sensor": Option(dict(SENSORS), "tracker", "how the robot sees")},
+        {
+            "sensor": Option(dict(SENSORS), "tracker", "how the robot sees"),
+            "movement": Option(MOVEMENTS, "optimised", "how the learned movement is made"),
+        },
         tracker=lambda options: options["sensor"] == "tracker",
     ),
     "attention": Scenario(

@@ -117,6 +117,13 @@ class GazeKey(TaskKey):
     target: str
 
 
+@dataclass(frozen=True)
+class StackedKey(TaskKey):
+    """A `Stacked` task: the keys of its parts, in order."""
+
+    parts: tuple[TaskKey, ...]
+
+
 def _rows(components: str) -> np.ndarray:
     if not components or any(c not in _AXES for c in components) or len(set(components)) != len(components):
         raise ValueError(f"components must be a selection of 'xyz' without repeats, got {components!r}")
@@ -435,3 +442,44 @@ class Gaze(Task):
         u, du = self._position.relative(tree)
         z = max(float(u[2]), 1e-6)
         return u[:2] / z, (du[:2] * z - np.outer(u[:2], du[2])) / z**2
+
+
+class Stacked(Task):
+    """Several tasks as one, their coordinates one after another (dim = the sum of theirs).
+
+    For what one movement drives together, such as a pour's relative position (3,) and
+    the bottle's viewed angle (1,): an attractor rollout then moves them as one vector.
+    """
+
+    def __init__(self, *tasks: Task) -> None:
+        if len(tasks) < 2:
+            raise ValueError(f"a stacked task needs at least two tasks, got {len(tasks)}")
+        self.tasks = tasks
+        self.dim = sum(task.dim for task in tasks)
+        self.periodic = np.concatenate([task.periodic for task in tasks])
+        self.wraps = any(task.wraps for task in tasks)
+        self.name = " + ".join(task.name for task in tasks)
+        self.key = StackedKey(tuple(task.key for task in tasks))
+        self._splits = np.cumsum([task.dim for task in tasks])[:-1]
+
+    def split(self, x: np.ndarray) -> list[np.ndarray]:
+        """The coordinates (dim,) as each part's, shapes (dim_i,)."""
+        return np.split(np.asarray(x, dtype=float), self._splits)
+
+    def frames(self) -> tuple[str, ...]:
+        return tuple(dict.fromkeys(frame for task in self.tasks for frame in task.frames()))
+
+    def evaluate(self, tree: KinematicTree) -> tuple[np.ndarray, np.ndarray]:
+        parts = [task.evaluate(tree) for task in self.tasks]
+        return np.concatenate([value for value, _ in parts]), np.vstack([jacobian for _, jacobian in parts])
+
+    def value(self, tree: KinematicTree) -> np.ndarray:
+        return np.concatenate([task.value(tree) for task in self.tasks])
+
+    def difference(self, target: np.ndarray, value: np.ndarray) -> np.ndarray:
+        return np.concatenate([task.difference(a, b)
+                               for task, a, b in zip(self.tasks, self.split(target), self.split(value), strict=True)])
+
+    def integrate(self, value: np.ndarray, step: np.ndarray) -> np.ndarray:
+        return np.concatenate([task.integrate(a, b)
+                               for task, a, b in zip(self.tasks, self.split(value), self.split(step), strict=True)])

@@ -17,7 +17,7 @@ For angle spaces the default is s = 1 / (0.1 rad)^2.
 
 from __future__ import annotations
 
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 
 import numpy as np
@@ -26,6 +26,10 @@ from tutelage.learning.validation import finite_array, positive
 
 POSITION_SCALE = 1e4  # m^-2
 ANGLE_SCALE = 1e2  # rad^-2
+TIE = 1e-9
+"""Scores closer than this share of their size tie. Spaces that differ by a constant offset
+score alike up to rounding: the feature points of an object that is the same in every
+demonstration, expressed in that object's own frame (the one bottle of every pour)."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -56,6 +60,22 @@ def score_space(name: str, aligned: np.ndarray, scale: float = POSITION_SCALE) -
     return SpaceScore(name, float(terms.sum()), terms)
 
 
-def rank(scores: Iterable[SpaceScore]) -> list[SpaceScore]:
-    """Scores from the most to the least consistent space; ties keep the input order."""
-    return sorted(scores, key=lambda s: -s.score)
+def tied(a: float, b: float) -> bool:
+    """Whether two scores tie (see `TIE`)."""
+    return abs(a - b) <= TIE * max(abs(a), abs(b))
+
+
+def rank(scores: Iterable[SpaceScore], tie_break: Callable[[SpaceScore], float] | None = None) -> list[SpaceScore]:
+    """Scores from the most to the least consistent space.
+
+    Tied scores are ordered by `tie_break` (higher first), or else keep the input order.
+    """
+    ordered = sorted(scores, key=lambda s: -s.score)
+    if tie_break is None:
+        return ordered
+    ranked: list[SpaceScore] = []
+    while ordered:
+        ties = [s for s in ordered if tied(s.score, ordered[0].score)]
+        ranked += sorted(ties, key=lambda s: -tie_break(s))
+        ordered = [s for s in ordered if s not in ties]
+    return ranked

@@ -5,11 +5,14 @@ them on a common time base of T steps by DTW (per space, onto that space's medoi
 demonstration), scores each space by eq. (8), selects the most consistent positional
 space (and, when asked, the most consistent angle space), and fits a GMM over
 (time, task-space coordinates) with the number of Gaussians chosen by BIC. The time
-axis of the model is seconds, 0 to the mean demonstration duration.
+axis of the model is seconds, 0 to the mean demonstration duration. A skill's
+positional and angle models share one time base: for them, the demonstrations are
+warped in both spaces together.
 
 `update_skill` merges one more demonstration into a learned skill without the old
 ones (the direct update of `tutelage.learning.incremental`), after warping it onto
-the skill's time base by DTW against the skill's own reproduction.
+the skill's time base by DTW against the skill's own reproduction (in both its spaces
+together).
 
 All randomness (k-means seeding) comes from `numpy.random.default_rng(seed)`.
 """
@@ -31,6 +34,10 @@ from tutelage.learning.skill import LearnedSkill, SpaceModel
 from tutelage.learning.task_space_pool import CAMERA_AXIS, TaskSpace, project, task_space_pool
 from tutelage.learning.trajectory_learning import fit_trajectory_model, time_data
 from tutelage.learning.validation import at_least
+
+ANGLE_IN_METRES = float(np.sqrt(ANGLE_SCALE / POSITION_SCALE))
+"""[m/rad] how an angle weighs against a position when both are aligned in time: 0.1 rad as
+1 cm, the spreads at which the consistency score (eq. 8) halves in the two kinds of space."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -67,6 +74,13 @@ def _checked(demonstrations: Sequence[Demonstration], minimum: int, purpose: str
     return demonstrations
 
 
+def _resampled(
+    demonstrations: list[Demonstration], space: TaskSpace, time_steps: int, camera_axis: Sequence[float]
+) -> np.ndarray:
+    """The demonstrations projected into `space`, each resampled to T steps: (n, T, D)."""
+    return np.stack([resample(d.times, project(d, space, camera_axis), time_steps) for d in demonstrations])
+
+
 def _aligned_pool(
     demonstrations: list[Demonstration],
     spaces: Sequence[TaskSpace],
@@ -74,11 +88,31 @@ def _aligned_pool(
     window: int | None,
     camera_axis: Sequence[float],
 ) -> dict[str, TimeAlignment]:
-    sets = [
-        np.stack([resample(d.times, project(d, space, camera_axis), time_steps) for d in demonstrations])
-        for space in spaces
-    ]
+    sets = [_resampled(demonstrations, space, time_steps, camera_axis) for space in spaces]
     return {space.name: alignment for space, alignment in zip(spaces, align_sets(sets, window), strict=True)}
+
+
+def _jointly_aligned(
+    demonstrations: list[Demonstration],
+    position: str,
+    angle: str,
+    time_steps: int,
+    window: int | None,
+    camera_axis: Sequence[float],
+) -> tuple[np.ndarray, np.ndarray]:
+    """The demonstrations in a positional and an angle space on one time base: (n, T, 3) and (n, T, 1).
+
+    Aligned each on its own, the two would put different phases at the same time (a pour
+    holds the bottle's mouth still while it tips the bottle: the position alone cannot
+    time the tipping), and the robot would tip the bottle where the tutor was still
+    lifting it. So they are warped together by DTW on (x, angle * `ANGLE_IN_METRES`).
+    """
+    joint = np.concatenate([
+        _resampled(demonstrations, TaskSpace.parse(position), time_steps, camera_axis),
+        ANGLE_IN_METRES * _resampled(demonstrations, TaskSpace.parse(angle), time_steps, camera_axis),
+    ], axis=2)
+    aligned = align_sets([joint], window)[0].trajectories
+    return aligned[:, :, :3], aligned[:, :, 3:] / ANGLE_IN_METRES
 
 
 def select_task_space(
@@ -97,7 +131,19 @@ def select_task_space(
     positions = [score_space(s.name, alignments[s.name].trajectories, position_scale) for s in spaces if not s.is_angle]
     angles = [score_space(s.name, alignments[s.name].trajectories, angle_scale) for s in spaces if s.is_angle]
     duration = float(np.mean([d.duration for d in demonstrations]))
-    return PoolSelection(rank(positions), rank(angles), alignments, duration)
+    return PoolSelection(_ranked(positions), _ranked(angles), alignments, duration)
+
+
+def _ranked(scores: list[SpaceScore]) -> list[SpaceScore]:
+    """Best first; tied spaces ordered by their mirrors' scores.
+
+    In its own frame an object that is the same in every demonstration (the one bottle of
+    all pours) scores alike at each of its feature points: `L2.top@L1.top`, `@L1.center`
+    and `@L1.bottom` tie. The mirror relates that object's feature point from the other
+    object's frame, where it does tell them apart.
+    """
+    by_name = {s.name: s.score for s in scores}
+    return rank(scores, tie_break=lambda s: by_name[TaskSpace.parse(s.name).mirror.name])
 
 
 def _space_model(
@@ -135,17 +181,23 @@ def learn_skill(
         selection = select_task_space(
             demonstrations, time_steps, include_angle, position_scale, angle_scale, window, camera_axis
         )
-        chosen = [selection.best] + ([selection.angles[0].name] if include_angle else [])
-        alignments, duration, scores = selection.alignments, selection.duration, selection.scores()
+        duration, scores = selection.duration, selection.scores()
+        if include_angle:
+            angle = selection.angles[0].name
+            position, angles = _jointly_aligned(demonstrations, selection.best, angle, time_steps, window, camera_axis)
+            models = [_space_model(selection.best, position, duration, rng, max_components),
+                      _space_model(angle, angles, duration, rng, max_components)]
+        else:
+            models = [_space_model(selection.best, selection.alignments[selection.best].trajectories, duration, rng,
+                                   max_components)]
     else:
         demonstrations = _checked(demonstrations, 1, "learning a skill")
         space = TaskSpace.parse(task_space)
         if space.is_angle:
             raise ValueError(f"task_space must be a positional space, got {task_space!r}")
-        chosen = [task_space]
-        alignments = _aligned_pool(demonstrations, [space], at_least("time_steps", time_steps, 2), window, camera_axis)
+        alignment = _aligned_pool(demonstrations, [space], at_least("time_steps", time_steps, 2), window, camera_axis)
         duration, scores = float(np.mean([d.duration for d in demonstrations])), {}
-    models = [_space_model(s, alignments[s].trajectories, duration, rng, max_components) for s in chosen]
+        models = [_space_model(task_space, alignment[task_space].trajectories, duration, rng, max_components)]
     return LearnedSkill(
         name=name,
         position=models[0],
@@ -158,28 +210,32 @@ def learn_skill(
 
 
 def warp_onto_skill(
-    model: SpaceModel,
     skill: LearnedSkill,
     demonstration: Demonstration,
     window: int | None = None,
     camera_axis: Sequence[float] = CAMERA_AXIS,
-) -> np.ndarray:
-    """A demonstration projected into `model`'s space, on the skill's time base: (T, D) by DTW
-    against the skill's own reproduction."""
-    trajectory = resample(
-        demonstration.times, project(demonstration, TaskSpace.parse(model.task_space), camera_axis), skill.time_steps
-    )
-    return warp_onto(trajectory, regress(model.gmm, skill.times()).means, window)
+) -> list[np.ndarray]:
+    """A demonstration in each of the skill's spaces on its time base: [(T, 3)], or [(T, 3), (T, 1)]
+    with an angle model.
+
+    Warped by DTW against the skill's own reproduction, the spaces together, as they
+    were aligned for learning (`_jointly_aligned`).
+    """
+    models = [skill.position] + ([] if skill.orientation is None else [skill.orientation])
+    scales = [1.0, ANGLE_IN_METRES][: len(models)]
+    trajectory = np.concatenate([
+        scale * resample(demonstration.times, project(demonstration, TaskSpace.parse(m.task_space), camera_axis),
+                         skill.time_steps)
+        for m, scale in zip(models, scales, strict=True)
+    ], axis=1)
+    reference = np.concatenate([scale * regress(m.gmm, skill.times()).means
+                                for m, scale in zip(models, scales, strict=True)], axis=1)
+    warped = warp_onto(trajectory, reference, window)
+    return [part / scale for part, scale in zip(np.split(warped, [3], axis=1)[: len(models)], scales, strict=True)]
 
 
-def _updated(
-    model: SpaceModel,
-    skill: LearnedSkill,
-    demonstration: Demonstration,
-    window: int | None,
-    camera_axis: Sequence[float],
-) -> SpaceModel:
-    warped = warp_onto_skill(model, skill, demonstration, window, camera_axis)
+def _updated(model: SpaceModel, skill: LearnedSkill, warped: np.ndarray) -> SpaceModel:
+    """`model` with one more demonstration (T, D) on the skill's time base merged in."""
     gmm, sums = direct_update(model.gmm, model.responsibility_sums, time_data(warped[None], skill.duration))
     return SpaceModel(model.task_space, gmm, sums)
 
@@ -189,7 +245,7 @@ def mean_imitation_metric(skill: LearnedSkill, demonstrations: Sequence[Demonstr
     onto the skill's time base in its positional space (higher is better)."""
     times = skill.times()
     return float(np.mean([
-        imitation_metric(skill.position.gmm, times, warp_onto_skill(skill.position, skill, d)) / times.size
+        imitation_metric(skill.position.gmm, times, warp_onto_skill(skill, d)[0]) / times.size
         for d in _checked(demonstrations, 1, "the metric of imitation")
     ]))
 
@@ -205,12 +261,11 @@ def update_skill(
     The task space, time base and pool scores stay those of the skill.
     """
     _checked([demonstration], 1, "updating a skill")
-    orientation = skill.orientation
-    if orientation is not None:
-        orientation = _updated(orientation, skill, demonstration, window, camera_axis)
+    warped = warp_onto_skill(skill, demonstration, window, camera_axis)
+    orientation = None if skill.orientation is None else _updated(skill.orientation, skill, warped[1])
     return LearnedSkill(
         name=skill.name,
-        position=_updated(skill.position, skill, demonstration, window, camera_axis),
+        position=_updated(skill.position, skill, warped[0]),
         time_steps=skill.time_steps,
         duration=skill.duration,
         demonstrations=(*skill.demonstrations, demonstration.label),

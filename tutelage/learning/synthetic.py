@@ -79,10 +79,11 @@ def _stacking(rng: np.random.Generator) -> tuple[np.ndarray, ObjectTrack, Object
     return times, l1, l2
 
 
-def _pouring(rng: np.random.Generator) -> tuple[np.ndarray, ObjectTrack, ObjectTrack]:
+def _pouring(rng: np.random.Generator, bottle_height: float | None) -> tuple[np.ndarray, ObjectTrack, ObjectTrack]:
     """One pouring demonstration: times, the bottle L1 and the glass L2."""
     times, u = _clock(rng, (2.5, 4.0))
     hb, hg = rng.uniform(0.20, 0.32), rng.uniform(0.07, 0.16)
+    hb = hb if bottle_height is None else bottle_height
     glass = np.array([rng.uniform(0.35, 0.55), rng.uniform(-0.2, 0.0), TABLE_HEIGHT + hg / 2])
     glass_top = glass + np.array([0, 0, hg / 2])
     rest_top = glass + np.array([rng.normal(0, 0.02), rng.uniform(0.22, 0.30), 0.0])
@@ -104,6 +105,11 @@ def stacking_demonstrations(count: int, rng: np.random.Generator) -> list[Demons
     return [Demonstration(*_stacking(rng), f"stacking-{k + 1}") for k in range(count)]
 
 
-def pouring_demonstrations(count: int, rng: np.random.Generator) -> list[Demonstration]:
-    """`count` demonstrations of pouring from the bottle L1 into the glass L2, labelled pouring-1, ..."""
-    return [Demonstration(*_pouring(rng), f"pouring-{k + 1}") for k in range(count)]
+def pouring_demonstrations(
+    count: int, rng: np.random.Generator, bottle_height: float | None = None
+) -> list[Demonstration]:
+    """`count` demonstrations of pouring from the bottle L1 into the glass L2, labelled pouring-1, ...
+
+    Each pours from a bottle of its own height, or from the one bottle `bottle_height` [m] high.
+    """
+    return [Demonstration(*_pouring(rng, bottle_height), f"pouring-{k + 1}") for k in range(count)]

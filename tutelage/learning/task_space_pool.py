@@ -62,6 +62,13 @@ class TaskSpace:
             return f"{self.point_object}.angle@{self.frame_object}"
         return f"{self.point_object}.{self.point_feature}@{self.frame_object}.{self.frame_feature}"
 
+    @property
+    def mirror(self) -> TaskSpace:
+        """The same relation seen from the other object: L1.bottom@L2.top -> L2.top@L1.bottom."""
+        if self.is_angle:
+            return TaskSpace(self.frame_object, "angle", self.point_object, None)
+        return TaskSpace(self.frame_object, self.frame_feature, self.point_object, self.point_feature)
+
     @classmethod
     def parse(cls, name: str) -> TaskSpace:
         """The task space called `name` ("L1.bottom@L2.top", "L2.angle@L1", ...)."""

@@ -34,7 +34,7 @@ STEP_FIELDS: dict[str, tuple[str, ...]] = {
     "reach": ("hands",),
     "grasp": ("hands",),
     "lift": ("heights",),
-    "skill": ("relates", "attached", "constraints", "needs_orientation"),
+    "skill": ("relates", "attached", "constraints", "needs_orientation", "touch"),
     "release": ("hands",),
     "place": ("objects",),
     "return": ("sides",),
@@ -58,12 +58,15 @@ class SkillSlot:
     Fig. 8); a related object not listed stays fixed to the world.
     constraints: extra tasks run beside the skill, e.g. "L2_upright".
     needs_orientation: the skill must carry an orientation model.
+    touch: whether the two objects may touch (a stacking puts one on the other); if not
+        (a pour keeps the bottle off the glass), collision avoidance keeps them apart.
     """
 
     relates: tuple[str, str]
     attached: Mapping[str, str]
     constraints: tuple[str, ...]
     needs_orientation: bool
+    touch: bool
 
 
 @dataclass(frozen=True)
@@ -180,7 +183,8 @@ def _slot(fields: _Fields) -> SkillSlot:
     if len(set(attached.values())) != len(attached):
         fields.fail("attached", f"one hand cannot hold two objects, got {attached}")
     constraints = fields.names("constraints", tuple(f"{role}_upright" for role in relates))
-    return SkillSlot((relates[0], relates[1]), attached, constraints, fields.get("needs_orientation", bool, "true or false"))
+    return SkillSlot((relates[0], relates[1]), attached, constraints, fields.get("needs_orientation", bool, "true or false"),
+                     fields.get("touch", bool, "true or false"))
 
 
 def _step(fields: _Fields) -> Step:

@@ -8,8 +8,9 @@ tutor's cues, all read from the POM (the tutor model and the objects):
 - tapping it (a hand touches it and it moves): a pulse of `tap_pulse` per touch;
 - pointing at it (the ray from a shoulder through the stretched arm's hand passes
   within `point_radius` of it, while that hand has been held still for `point_hold`,
-  away from the object, so that a reach for an object is not a point): rises at
-  `point_gain` per second;
+  away from the object, so that a reach for an object is not a point, and holds
+  nothing, so that a bottle held still over a glass while it pours is not a point
+  either): rises at `point_gain` per second;
 - hiding it: once the sensors have missed it (looked where it should be and not found
   it) for `unseen_after`, it decays fast (time constant `hide_tau`); when it is seen
   again it starts from the `baseline` every visible object has, and becomes salient
@@ -96,7 +97,7 @@ class Saliency:
             for side in ("left", "right"):
                 hand = tutor.parts[f"{side}_hand"]
                 speed = np.linalg.norm(self._velocity(f"tutor.{side}_hand", hand, time))
-                if speed >= settings.point_still:
+                if speed >= settings.point_still or self._holds_something(hand):
                     self._still_since.pop(side, None)
                 elif time - self._still_since.setdefault(side, time) >= settings.point_hold:
                     arms.append((tutor.parts[f"{side}_shoulder"], hand))
@@ -167,6 +168,10 @@ class Saliency:
                 gain += settings.point_gain * dt
                 self._note(time, name, "pointed at")
         return gain
+
+    def _holds_something(self, hand: np.ndarray) -> bool:
+        """Whether a tutor hand (3,) touches an object it may be holding (a seen one, or one it covers)."""
+        return any(self._distance(hand, name) < self.settings.touch_distance for name in self.pom.objects)
 
     def hand_speed(self, side: str) -> float:
         """Speed [m/s] of the tutor's hand on `side` over the last 0.2 s (0 before it is known)."""

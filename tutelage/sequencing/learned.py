@@ -30,8 +30,9 @@ times the remaining spread off when the demonstrations put the object down. (An 
 whose spread hardly shrinks fades linearly in time; p is at most `MAX_POWER`.) A movement
 that returns (a pour puts the bottle back where it stood: the demonstrations agree while
 pouring, not at either end) fades to its narrowest spread and the offset back in after
-it, so the robot ends where its own bottle stood. The time base is stretched where
-the mean would move faster than the robot's task speed.
+it, so the robot ends where its own bottle stood. The movement's clock runs slower than
+the skill's where the target would move faster than the robot's task speed (or turn
+faster than `MAX_ANGLE_SPEED`), and at the skill's pace elsewhere.
 
 One guard is not learned. The demonstrations may have slid one object onto the other's
 top while still coming down (the GMR mean also cuts the corner between carrying over and
@@ -57,7 +58,7 @@ import numpy as np
 
 from tutelage.control.movement_optimisation import OptimisedMovement
 from tutelage.control.rollout import interpolation_basis
-from tutelage.kinematics.tasks import Inclination, Position, Task, Tilt, ViewedAngle
+from tutelage.kinematics.tasks import Inclination, Position, Stacked, Task, Tilt, ViewedAngle
 from tutelage.learning.gmr import GaussianSeries
 from tutelage.learning.skill import LearnedSkill
 from tutelage.learning.task_space_pool import CAMERA_AXIS, TaskSpace
@@ -77,7 +78,7 @@ OMEGA = 10.0
 ANGLE_TOLERANCE = 0.05
 """[rad] of the final angle."""
 MAX_ANGLE_SPEED = 1.0
-"""[rad/s] the fastest the angle target may turn; a faster skill is stretched in time."""
+"""[rad/s] the fastest the angle target may turn; the movement's clock slows where the skill turns faster."""
 ALIGNED = 0.01
 """[m] horizontally this close to its final place, an object may come down onto the other's top."""
 RIM_CLEARANCE = 0.01
@@ -109,9 +110,11 @@ class LearnedMovement(Primitive):
         tolerance: [m] of the final relative position. A movement that cannot get
             nearer by its timeout is done if it is within `end_spread`, else it fails.
         min_weight: the smallest per-axis weight (the loosest phase), in (0, 1].
-        timeout: [s] after the (stretched) duration to reach the final position.
+        timeout: [s] after the movement's duration (its clock's) to reach the final position.
         optimisation: if given, optimises the movement's attractor vectors when it starts
             (e.g. a `MovementOptimisation`); without, the planned target is tracked as it is.
+        touch: whether the two objects may touch (stacking); if not (pouring), collision
+            avoidance, and the optimisation's collision term, keep them apart.
     """
 
     def __init__(
@@ -122,8 +125,10 @@ class LearnedMovement(Primitive):
         min_weight: float = 0.1,
         timeout: float = 4.0,
         optimisation: Optimiser | None = None,
+        touch: bool = True,
     ) -> None:
         self.skill = skill
+        self.touch = touch
         self.space = TaskSpace.parse(skill.task_space)
         self.max_speed, self.tolerance, self.min_weight, self.timeout = max_speed, tolerance, min_weight, timeout
         self.optimisation = optimisation
@@ -154,10 +159,6 @@ class LearnedMovement(Primitive):
         frame = feature_frame(self.objects[self.space.frame_object], self.space.frame_feature)
         self.task = Position(point, relative_to=frame)
         if self.skill.orientation is not None:
-            if self.optimisation is not None:
-                self.task = None
-                self.failure = f"{self.name}: optimising a movement with an angle model is not built yet"
-                return False
             angle_space = TaskSpace.parse(self.skill.orientation.task_space)
             self.objects |= {role: linked[role] for role in (angle_space.point_object, angle_space.frame_object)}
             self.angle = ViewedAngle(self.objects[angle_space.point_object], self.objects[angle_space.frame_object],
@@ -198,21 +199,25 @@ class LearnedMovement(Primitive):
     def start(self, ctx: RobotContext) -> None:
         if not self.prepare(ctx):
             return
-        if ctx.collision is not None:
+        if ctx.collision is not None and self.touch:
             ctx.collision.ignore(*self.objects.values())
         ctx.say(f"{self.name}: {self.space.point_object} = {self.objects[self.space.point_object]}, "
                 f"{self.space.frame_object} = {self.objects[self.space.frame_object]}, {self.duration:.1f} s")
         if self.optimisation is not None:
             self.optimised = self.optimisation(self, ctx)
-            self.duration = float(self.optimised.knots[-1])  # a plan made ahead keeps its time base
-            self.stretch = self.duration / self.skill.duration
+            # A plan made ahead keeps its time base.
+            self.clock = self.clock * float(self.optimised.knots[-1]) / self.duration
+            self.duration = float(self.clock[-1])
             before, after = self.optimised.before, self.optimised.after
             ctx.say(f"{self.name}: optimised {len(self.optimised.knots)} attractors in {self.optimised.seconds:.1f} s, "
                     + ", ".join(f"{term} {before[term]:.3g} -> {after[term]:.3g}" for term in before))
         self._start = ctx.time
 
     def _plan(self, ctx: RobotContext) -> None:
-        """The targets x*(t) (Q, 3) and weights (Q, 3) on the skill's time base, stretched to be reachable.
+        """The targets x*(t) (Q, 3) and weights (Q, 3) on the skill's time steps, and the movement's clock.
+
+        `clock` (Q,) [s]: the movement time at each of the skill's steps, slower than the
+        skill's where its target would move or turn faster than the robot may.
 
         With an angle model also the angle's, `angle_targets` (Q, 1) and `angle_weights` (Q, 1).
         """
@@ -221,14 +226,13 @@ class LearnedMovement(Primitive):
         series = skill.reproduce()
         self.targets, self.weights = self._faded(series, self.task.value(ctx.pom.tree))
         self.end_spread = float(np.sqrt(series.covariances[-1].diagonal().max()))
-        speed = np.linalg.norm(np.diff(self.targets, axis=0), axis=1) / period
-        self.stretch = max(1.0, float(speed.max()) / self.max_speed)
+        stretch = np.linalg.norm(np.diff(self.targets, axis=0), axis=1) / (period * self.max_speed)
         if self.angle is not None:
             angle = self.angle.value(ctx.pom.tree)
             self.angle_targets, self.angle_weights = self._faded(skill.reproduce_angle(), angle)
-            turn = np.abs(np.diff(self.angle_targets[:, 0])) / period
-            self.stretch = max(self.stretch, float(turn.max()) / MAX_ANGLE_SPEED)
-        self.duration = skill.duration * self.stretch
+            stretch = np.maximum(stretch, np.abs(np.diff(self.angle_targets[:, 0])) / (period * MAX_ANGLE_SPEED))
+        self.clock = np.concatenate([[0.0], np.cumsum(period * np.maximum(stretch, 1.0))])
+        self.duration = float(self.clock[-1])
 
     def _faded(self, series: GaussianSeries, x0: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """The GMR means (Q, D) with the start offset x0 - mu(0) faded out by the spread, and the weights (Q, D).
@@ -275,23 +279,46 @@ class LearnedMovement(Primitive):
             keep.append((bottom, ctx.pom.pose(bottom.frame)[:3, 3].copy(), 0.3))
         return keep
 
-    def target_at(self, t: float) -> tuple[np.ndarray, np.ndarray]:
-        """x*(t) (3,) and its per-axis weights (3,) at movement time t [s] (clamped to the end).
+    @property
+    def driven(self) -> Task:
+        """What the movement drives: the position task, stacked with the angle's if the skill has one.
 
-        Optimised, x*(t) is the attractor vectors interpolated between their knots.
+        The optimisation shapes attractor vectors of this task.
+        """
+        return self.task if self.angle is None else Stacked(self.task, self.angle)
+
+    def drive_at(self, t: float) -> tuple[np.ndarray, np.ndarray]:
+        """The driven task's target and weights at movement time t [s], shapes (3,) or (4,) with the angle.
+
+        Optimised, the target is the attractor vectors interpolated between their knots.
         """
         weights = self._interpolate(self.weights, t)
+        if self.angle is not None:
+            weights = np.concatenate([weights, self._interpolate(self.angle_weights, t)])
         if self.optimised is not None:
             return interpolation_basis(self.optimised.knots, np.array([t]))[0] @ self.optimised.attractors, weights
-        return self._interpolate(self.targets, t), weights
+        target = self._interpolate(self.targets, t)
+        if self.angle is not None:
+            target = np.concatenate([target, self._interpolate(self.angle_targets, t)])
+        return target, weights
+
+    def target_at(self, t: float) -> tuple[np.ndarray, np.ndarray]:
+        """x*(t) (3,) and its per-axis weights (3,) at movement time t [s] (clamped to the end)."""
+        target, weights = self.drive_at(t)
+        return target[:3], weights[:3]
 
     def angle_target_at(self, t: float) -> tuple[np.ndarray, np.ndarray]:
         """The angle's target (1,) [rad] and weight (1,) at movement time t [s] (clamped to the end)."""
-        return self._interpolate(self.angle_targets, t), self._interpolate(self.angle_weights, t)
+        target, weights = self.drive_at(t)
+        return target[3:], weights[3:]
+
+    def skill_time(self, t: float | np.ndarray) -> float | np.ndarray:
+        """The skill's time [s] at movement time t [s] (clamped to the ends), by the movement's clock."""
+        return np.interp(t, self.clock, self.skill.times())
 
     def _interpolate(self, series: np.ndarray, t: float) -> np.ndarray:
         """Row of `series` (Q, D) at movement time t [s], linear between the skill's time steps, shape (D,)."""
-        u = min(max(t / self.duration, 0.0), 1.0) * (len(series) - 1)
+        u = float(np.interp(t, self.clock, np.arange(len(series))))
         i = min(int(u), len(series) - 2)
         a = u - i
         return (1 - a) * series[i] + a * series[i + 1]

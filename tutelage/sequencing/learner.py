@@ -20,23 +20,33 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from tutelage.learning.consistency import tied
 from tutelage.learning.demonstration import FEATURE_POINTS, Demonstration, ObjectTrack
 from tutelage.learning.skill import LearnedSkill
-from tutelage.learning.skill_learning import learn_skill, mean_imitation_metric, select_task_space, update_skill
-from tutelage.learning.task_space_pool import TaskSpace, project
+from tutelage.learning.skill_learning import (
+    PoolSelection,
+    learn_skill,
+    mean_imitation_metric,
+    select_task_space,
+    update_skill,
+)
+from tutelage.learning.task_space_pool import TaskSpace
 from tutelage.memory.pom import PersistentObjectMemory
 from tutelage.memory.short_term import ShortTermMemory, Window
 
 MIN_DEMONSTRATIONS = 3
 """Fewer remembered demonstrations than this and the robot asks for another."""
 CLEAR_LEAD = 1.15
-"""The best space is clearly ahead when its score is this many times that of every space outside its mirror pair."""
+"""The best space is clearly ahead when its score is this many times that of every space outside its
+mirror pair (and the spaces that tie with either: the same relation up to a constant offset)."""
 MIN_DISPLACEMENT = 0.05
 """[m] a demonstration moves L1 at least this far relative to L2 (a shake ends where it began)..."""
 MIN_TURN = np.radians(45.0)
 """[rad] ...or turns it at least this far on the way (a pour may put the bottle back where it stood)."""
-END_SPREAD = 0.01
-"""[m] RMS spread of the demonstrations' end points (in the skill's space) above which the robot asks for more."""
+AGREEMENT_SPREAD = 0.01
+"""[m] the robot asks for more while the demonstrations, aligned in the skill's space, agree
+nowhere closer than this (RMS spread): where a stacking ends, while a pour pours (it ends back
+where each bottle stood)."""
 REST_GAP = 0.015
 """[m] a demonstration starts and ends with the moved object standing on something: its
 bottom at most this far from the top of the table or of an object under it (not held up
@@ -202,6 +212,7 @@ class SkillLearner:
         demos = self.demonstrations
         ranking: dict[str, float] = {}
         relearned = False
+        selection = None
         if len(demos) >= 2:
             selection = select_task_space(demos, include_angle=self.include_angle)
             ranking = {s.name: s.score for s in selection.positions}
@@ -213,33 +224,32 @@ class SkillLearner:
             else:
                 self.skill = update_skill(self.skill, demonstration)
         metric = mean_imitation_metric(self.skill, demos) if self.skill is not None else None
-        return LearningReport(len(demos), self.skill, ranking, metric, self._request(ranking), relearned)
+        return LearningReport(len(demos), self.skill, ranking, metric, self._request(selection), relearned)
 
     def _learn(self, demonstrations: list[Demonstration], space: str) -> LearnedSkill:
         if self.task_space is not None:
             return learn_skill(demonstrations, self.name, task_space=space, seed=self.seed)
         return learn_skill(demonstrations, self.name, include_angle=self.include_angle, seed=self.seed)
 
-    def _request(self, ranking: dict[str, float]) -> str | None:
+    def _request(self, selection: PoolSelection | None) -> str | None:
         count = len(self.demonstrations)
-        if count < MIN_DEMONSTRATIONS:
+        if count < MIN_DEMONSTRATIONS or selection is None:
             return f"only {count} demonstration{'s' if count > 1 else ''} so far; {MIN_DEMONSTRATIONS} are needed"
+        ranking = {s.name: s.score for s in selection.positions}
         if self.task_space is None:
             best, score = next(iter(ranking.items()))
-            mirror = mirror_space(best)
-            rival, rival_score = next((n, s) for n, s in ranking.items() if n not in (best, mirror))
+            mirror = ranking[mirror_space(best)]
+            rival, rival_score = next((n, s) for n, s in ranking.items() if not (tied(s, score) or tied(s, mirror)))
             if score < CLEAR_LEAD * rival_score:
                 return f"{best} ({score:.1f}) is not clearly ahead of {rival} ({rival_score:.1f})"
         assert self.skill is not None
-        space = TaskSpace.parse(self.skill.task_space)
-        ends = np.stack([project(d, space)[-1] for d in self.demonstrations])
-        spread = float(np.sqrt(ends.var(axis=0, ddof=1).sum()))
-        if spread > END_SPREAD:
-            return f"the end point still varies by {spread * 100:.1f} cm"
+        aligned = selection.alignments[self.skill.task_space].trajectories  # (n, T, 3)
+        spread = float(np.sqrt(aligned.var(axis=0, ddof=1).sum(axis=1).min()))
+        if spread > AGREEMENT_SPREAD:
+            return f"the demonstrations agree nowhere closer than {spread * 100:.1f} cm"
         return None
 
 
 def mirror_space(name: str) -> str:
     """The same relation seen from the other object: "L1.bottom@L2.top" -> "L2.top@L1.bottom"."""
-    space = TaskSpace.parse(name)
-    return TaskSpace(space.frame_object, space.frame_feature, space.point_object, space.point_feature).name
+    return TaskSpace.parse(name).mirror.name

@@ -8,7 +8,7 @@ predicted for the movement's start) this builds the movement cost of
 duration and a settling time after it, with
 
 - K attractor vectors at evenly spaced knots over the duration, starting at x*(t_k);
-- the GMR of the skill at each step of the rollout (on the stretched time base);
+- the GMR of the skill at each step of the rollout (on the movement's clock);
 - the collision avoidance of the scene, with the linked objects free to touch;
 
 and optimises it with R-Prop.
@@ -90,7 +90,7 @@ class MovementOptimisation:
         configuration = Configuration.mirroring(ctx.pom.tree, ctx.controller.q)
         cost, _, knots = self.problem(movement, configuration, ctx.collision)
         fade = np.linspace(1.0, 0.0, len(knots))[:, None]
-        initial = plan.optimised.attractors + fade * (movement.task.value(ctx.pom.tree) - plan.start)
+        initial = plan.optimised.attractors + fade * (movement.driven.value(ctx.pom.tree) - plan.start)
         return optimise(cost, initial, knots, max(1, self.iterations // 2))
 
     def problem(
@@ -101,16 +101,31 @@ class MovementOptimisation:
             raise ValueError(f"{movement.name} is not prepared: {movement.failure}")
         steps = int(round((movement.duration + self.settle) / self.dt))
         knots = np.linspace(0.0, movement.duration, self.attractors)
-        initial = np.array([movement.target_at(t)[0] for t in knots])
-        weights = np.array([movement.target_at(t)[1] for t in self.dt * np.arange(steps)])
+        initial = np.array([movement.drive_at(t)[0] for t in knots])
+        weights = np.array([movement.drive_at(t)[1] for t in self.dt * np.arange(steps)])
         keep = [Goal(task, value, weight) for task, value, weight in movement.keep]
         joint_limit = JointLimit.of(configuration.tree.robot)
-        rollout = AttractorRollout(configuration, movement.task, knots, steps, self.dt, OMEGA, weights, keep, joint_limit)
-        skill_times = np.minimum(self.dt * np.arange(1, steps + 1) / movement.stretch, movement.skill.duration)
-        series = movement.skill.reproduce(skill_times)
+        rollout = AttractorRollout(configuration, movement.driven, knots, steps, self.dt, OMEGA, weights, keep,
+                                   joint_limit)
+        skill_times = movement.skill_time(self.dt * np.arange(1, steps + 1))
+        means, covariances = _imitated(movement.skill, skill_times)
         max_speed = configuration.tree.robot.description.max_joint_speed
-        cost = MovementCost(rollout, series.means, series.covariances, joint_limit, collision, max_speed, self.weights)
+        cost = MovementCost(rollout, means, covariances, joint_limit, collision, max_speed, self.weights)
         return cost, initial, knots
+
+
+def _imitated(skill: LearnedSkill, times: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The GMR the movement imitates at `times` (T,): means (T, d) and covariances (T, d, d).
+
+    With an angle model, d = 4: the position's Gaussians and the angle's, independent.
+    """
+    position = skill.reproduce(times)
+    if skill.orientation is None:
+        return position.means, position.covariances
+    angle = skill.reproduce_angle(times)
+    covariances = np.zeros((len(times), 4, 4))
+    covariances[:, :3, :3], covariances[:, 3:, 3:] = position.covariances, angle.covariances
+    return np.concatenate([position.means, angle.means], axis=1), covariances
 
 
 class PlanningFailed(RuntimeError):
@@ -130,6 +145,7 @@ class PlanRequest:
         q: the commanded joint angles [rad], shape (nv,).
         linked: role (L1, L2) -> object.
         steps: the scripted steps before the skill.
+        touch: whether the skill's two objects may touch (its slot's `touch`).
         homes: object -> where it stood when the sequence began, world position (3,).
         table_height: [m] of the table top.
         skill: the skill the sequence's slot holds.
@@ -145,6 +161,7 @@ class PlanRequest:
     q: np.ndarray
     linked: dict[str, str]
     steps: tuple[Step, ...]
+    touch: bool
     homes: dict[str, np.ndarray]
     table_height: float
     skill: LearnedSkill
@@ -167,14 +184,15 @@ def plan_request(
 
     `steps` are the sequence's steps; the request keeps those before its skill.
     """
-    before = steps[: next((i for i, step in enumerate(steps) if step.kind == "skill"), len(steps))]
+    skill_at = next(i for i, step in enumerate(steps) if step.slot is not None)
+    before, slot = steps[:skill_at], steps[skill_at].slot
     objects = list(pom.objects)
     return PlanRequest(
         robot=pom.robot.description, objects={name: pom.description(name) for name in objects},
         poses={name: pom.pose(name).copy() for name in objects},
         held={name: pom.holder(name) for name in objects if pom.holder(name) is not None},
         static=tuple(pom.static.values()), q=np.array(q, dtype=float), linked=dict(linked), steps=tuple(before),
-        homes=dict(homes), table_height=table_height, skill=skill, optimisation=optimisation, dt=dt,
+        touch=slot.touch, homes=dict(homes), table_height=table_height, skill=skill, optimisation=optimisation, dt=dt,
     )
 
 
@@ -184,7 +202,7 @@ class Plan:
 
     Attributes:
         optimised: the attractor vectors.
-        start: (3,) the task's value where the movement was predicted to start.
+        start: (d,) the driven task's value where the movement was predicted to start (`LearnedMovement.driven`).
         seconds: wall-clock time of the prediction and the optimisation.
     """
 
@@ -215,13 +233,13 @@ def plan_ahead(request: PlanRequest) -> Plan:
                 if robot.pom.holder(request.linked[role]) != side:
                     raise PlanningFailed(f"on the kinematic robot the {side} hand did not take hold of "
                                          f"{request.linked[role]}")
-    # Started as the session starts it: the roles bound, the linked objects free to touch, optimised.
+    # Started as the session starts it: the roles bound, the linked objects free to touch if they may, optimised.
     robot.ctx.collision = CollisionAvoidance(robot.pom)
-    movement = LearnedMovement(request.skill, optimisation=request.optimisation)
+    movement = LearnedMovement(request.skill, optimisation=request.optimisation, touch=request.touch)
     movement.start(robot.ctx)
     if movement.optimised is None:
         raise PlanningFailed(movement.failure)
-    return Plan(movement.optimised, movement.task.value(robot.pom.tree), time.perf_counter() - began)
+    return Plan(movement.optimised, movement.driven.value(robot.pom.tree), time.perf_counter() - began)
 
 
 def _warm_up() -> None:
@@ -265,8 +283,9 @@ class PlannedAhead:
         except PlanningFailed as error:
             plan, failure = None, str(error)
         stall = time.perf_counter() - waited
-        start = movement.task.value(ctx.pom.tree)
-        off = None if plan is None else float(np.linalg.norm(start - plan.start))
+        start = movement.driven.value(ctx.pom.tree)
+        positional = movement.task.dim  # the tolerance is on the position (an angle beside it is not metres)
+        off = None if plan is None else float(np.linalg.norm(start[:positional] - plan.start[:positional]))
         taken = plan is not None and off <= PREDICTION_TOLERANCE
         if taken:
             ctx.say(f"{movement.name}: planned ahead in {plan.seconds:.1f} s, waited {stall:.2f} s for it; "
