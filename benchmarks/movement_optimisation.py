@@ -25,6 +25,7 @@ import argparse
 import time
 
 import numpy as np
+from timing import best_of
 
 from tutelage.description.objects import cylinder
 from tutelage.description.robot import builtin_humanoid
@@ -76,20 +77,11 @@ def main() -> None:
     cost, initial, knots = optimisation.problem(movement, Configuration.mirroring(robot.pom.tree, robot.controller.q),
                                                 collision)
     steps = cost.rollout.steps
-    evaluations = []
-    for _ in range(args.repeat):
-        began = time.perf_counter()
-        cost.evaluate(initial)
-        evaluations.append(time.perf_counter() - began)
-    evaluation = min(evaluations)
+    evaluation, _ = best_of(args.repeat, lambda: cost.evaluate(initial))
     print(f"movement_s: {movement.duration:.2f}  rollout_steps: {steps}  rollout_dt_s: {optimisation.dt}")
     print(f"evaluation_ms: {evaluation * 1e3:.1f}  ms_per_step: {evaluation * 1e3 / steps:.3f}")
-    runs = []
-    for _ in range(args.repeat):
-        began = time.perf_counter()
-        result = optimise(cost, initial, knots, optimisation.iterations)
-        runs.append(time.perf_counter() - began)
-    print(f"optimisation_s: {min(runs):.2f} ({optimisation.iterations} iterations, best of {args.repeat})")
+    optimisation_s, result = best_of(args.repeat, lambda: optimise(cost, initial, knots, optimisation.iterations))
+    print(f"optimisation_s: {optimisation_s:.2f} ({optimisation.iterations} iterations, best of {args.repeat})")
     for term in result.before:
         print(f"  {term:13s} {result.before[term]:10.4g} -> {result.after[term]:10.4g}")
 

@@ -70,3 +70,16 @@ def test_the_other_hand_cannot_take_a_held_object(world: World):
     _put_hand_at_grasp(world, "left", "red", np.zeros(3))
     assert world.close_hand("left") == "red"
     assert world.held_object("right") is None
+
+
+def test_the_world_sets_an_object_down_and_measures_how_near_the_robot_comes(world: World):
+    """`set_down` (an obstacle put in the robot's way) and `clearance` (how near the robot and others come)."""
+    world.set_down("red", (0.45, 0.0))
+    pose = world.object_pose("red")
+    np.testing.assert_allclose(pose.position, [0.45, 0.0, world.scene.table.height], atol=1e-9)
+    np.testing.assert_allclose(pose.rotation, np.eye(3), atol=1e-9)
+    green = world.object_pose("green").position
+    apart = world.clearance("red", ["green"])
+    assert 0.0 < apart < np.hypot(*(green - pose.position)[:2])  # the gap between them, at most the centres' distance
+    world.set_down("red", tuple(green[:2] + [0.03, 0.0]))  # overlapping green
+    assert world.clearance("red", ["green"]) < 0.0

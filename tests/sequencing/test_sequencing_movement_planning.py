@@ -23,7 +23,7 @@ import pytest
 
 from tutelage.control.attractor import Attractor
 from tutelage.control.collision import CollisionAvoidance
-from tutelage.control.movement_optimisation import TERMS, CostWeights, MovementCost, optimise
+from tutelage.control.movement_optimisation import TERMS, VIOLATIONS, CostWeights, MovementCost, optimise
 from tutelage.control.rollout import AttractorRollout, attractor_response, interpolation_basis
 from tutelage.kinematics.configuration import Configuration
 from tutelage.kinematics.ik import Goal
@@ -147,6 +147,11 @@ def test_a_movement_far_outside_the_joint_limits_ends_inside_them(problem):
     result = optimise(cost, problem.wild(), KNOTS, iterations=25)
     assert past_limits(cost, result.attractors) <= 0.0
     assert result.after["total"] < 0.01 * result.before["total"]
+    counts = [terms[VIOLATIONS] for terms in result.iterations]  # Fig. 15: > 0 before, none at the end
+    assert len(counts) == 26 and counts[0] > 0 and result.after[VIOLATIONS] == 0
+    record = result.as_dict()
+    assert record["joint_limit_violations_before"] == counts[0] and record["joint_limit_violations_after"] == 0
+    assert record["iterations"] == 25 and len(record["per_iteration"]) == 26
 
 
 def test_the_optimised_learned_movement_stacks(make_rig, stacking_skill):

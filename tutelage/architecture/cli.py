@@ -1,6 +1,7 @@
 """`tutelage run`: run a scenario, or play a tutor script, headless to its end and judge it.
 
-    tutelage run SCENARIO [--seed N] [--result FILE] [--record FILE] [--quiet] [scenario options]
+    tutelage run SCENARIO [--seed N] [--result FILE] [--record FILE] [--figures DIR] [--no-optimise] [--obstacle]
+                 [--quiet] [scenario options]
     tutelage run FILE.toml [--sensor tracker|camera] [--seed N] [--result FILE] [--record FILE] [--quiet]
     tutelage chart NAME   print the session chart of task NAME's shipped sequences
 
@@ -53,6 +54,14 @@ def add_run_arguments(run: argparse.ArgumentParser) -> None:
     run.add_argument("--result", metavar="FILE", help="write the JSON result here (the folder must exist)")
     run.add_argument("--record", metavar="FILE", help="record the run for `tutelage view --replay FILE` (the folder must exist)")
     run.add_argument("--quiet", action="store_true", help="print only the final summary")
+    run.add_argument("--figures", metavar="DIR",
+                     help="stacking, pouring: draw the pool scores, the demonstrations and the optimisation "
+                          "(paper Fig. 11-15) as PNGs into DIR (created if missing)")
+    run.add_argument("--obstacle", action="store_true",
+                     help="learned stacking: after the lesson the world sets a tall box down in the learned path "
+                          "(paper Sect. 5.2); the result measures how near the robot came to it")
+    run.add_argument("--no-optimise", dest="no_optimise", action="store_true",
+                     help="stacking, pouring: track the GMR as it is, without optimising (= --movement tracked)")
     add_scenario_options(run, live=False)
 
 
@@ -152,6 +161,20 @@ def plan_run(args: argparse.Namespace, live: bool = False) -> Plan:
         if scenario.name != "stacking":
             raise UsageError(f"--scripted applies to stacking only, not to {title(scenario)}")
         options["scripted"] = True
+    if getattr(args, "no_optimise", False):
+        if "movement" not in scenario.options:
+            raise UsageError(f"--no-optimise applies to stacking and pouring only, not to {title(scenario)}")
+        if args.movement == "optimised":
+            raise UsageError("--no-optimise and --movement optimised contradict each other")
+        options["movement"] = "tracked"
+    if getattr(args, "obstacle", False):
+        if scenario.name != "stacking" or options.get("scripted"):
+            raise UsageError(f"--obstacle applies to the learned stacking only, not to {title(scenario)}"
+                             + (" --scripted" if options.get("scripted") else ""))
+        options["obstacle"] = True
+    if getattr(args, "figures", None) and ("movement" not in scenario.options or options.get("scripted")):
+        raise UsageError(f"--figures applies to the learned stacking and pouring only, not to {title(scenario)}"
+                         + (" --scripted" if options.get("scripted") else ""))
     if scenario.check is not None:
         try:
             scenario.check(options)
@@ -191,9 +214,16 @@ def check_output(path: str | None, option: str) -> None:
 
 
 def check_run_outputs(args: argparse.Namespace) -> None:
-    """`--result` and `--record` can be written (see `check_output`)."""
+    """`--result` and `--record` can be written (see `check_output`), and `--figures` made a folder."""
     check_output(args.result, "--result")
     check_output(args.record, "--record")
+    if getattr(args, "figures", None):
+        folder = Path(args.figures)
+        blocked = next((p for p in [folder, *folder.parents] if p.exists()), None)
+        if blocked is not None and not blocked.is_dir():
+            raise UsageError(f"--figures {args.figures}: {blocked} is a file, not a folder")
+        if folder.is_dir():
+            check_output(str(folder / "pool_scores.png"), "--figures")
 
 
 def run_command(args: argparse.Namespace, plan: Plan, observers: Sequence[Observer] = ()) -> tuple[int, dict]:
@@ -205,6 +235,13 @@ def run_command(args: argparse.Namespace, plan: Plan, observers: Sequence[Observ
     print(scenario.summary(result))
     if args.result:
         print(f"result written to {write_json_atomic(args.result, result)}")
+    if getattr(args, "figures", None):
+        from tutelage.architecture.learning_figures import write_figures
+
+        try:
+            print("figures written: " + ", ".join(str(p) for p in write_figures(result, args.figures)))
+        except ValueError as error:
+            print(f"no figures: {error}")
     return (0 if result["success"] else 1), result
 
 

@@ -78,6 +78,8 @@ HAND_AT_OBJECT = 0.15
 """[m] ... unless it is this near an object (it lifts the object)."""
 LOST_CONFIDENCE = 0.2
 """A linked object whose confidence (eq. 1) falls below this is lost."""
+CENTRES = "L1.center@L2.center"
+"""The space the result's learning record sets beside the selected one (the paper's Fig. 12 / 13)."""
 
 
 @dataclass
@@ -164,6 +166,8 @@ class InteractiveSession:
         self._lost: set[str] = set()
         self.planner = MovementPlanner() if optimise else None
         self.planned: PlannedAhead | None = None
+        self.movement: LearnedMovement | None = None
+        """The learned movement of the last sequence the robot ran."""
         self.chart: SessionChart = session_chart(procedural, self)
         self.recorder = ConfigurationRecorder(self.chart, lambda: self.session.world.time,
                                               on_change=lambda active: setattr(self.session, "active_states", active))
@@ -387,7 +391,8 @@ class InteractiveSession:
         if step.kind == "skill":
             assert self.filled is not None
             assert step.slot is not None
-            return LearnedMovement(self.filled.skill, optimisation=self.planned, touch=step.slot.touch)
+            self.movement = LearnedMovement(self.filled.skill, optimisation=self.planned, touch=step.slot.touch)
+            return self.movement
         return scripted_primitive(step, self.roles, self.homes, self.session.world.scene.table.height)
 
     # -- the result ----------------------------------------------------------------------
@@ -408,7 +413,28 @@ class InteractiveSession:
             "configuration": active_configuration(self.chart),
             "optimised": self.planner is not None,
             "planning": None if self.planned is None else self.planned.report,
+            "optimisation": None if self.movement is None or self.movement.optimised is None
+            else self.movement.optimised.as_dict(),
+            "learning": learning_record(self.learner),
         }
+
+
+def learning_record(learner: SkillLearner) -> dict[str, Any] | None:
+    """The remembered demonstrations on their common time base in the selected space and the
+    centre-to-centre one, with eq. (8)'s per-step terms (Fig. 12 / 13); None before two.
+
+    JSON-ready: "time_s" (T,), and per space "aligned" (n, T, 3) [m] and "terms" (T,).
+    """
+    selection, skill = learner.selection, learner.skill
+    if selection is None or skill is None:
+        return None
+    terms = {s.name: s.terms for s in selection.positions}
+    return {
+        "time_s": np.round(skill.times(), 4).tolist(),
+        "spaces": {name: {"aligned": np.round(selection.alignments[name].trajectories, 5).tolist(),
+                          "terms": np.round(terms[name], 5).tolist()}
+                   for name in dict.fromkeys([skill.task_space, CENTRES])},
+    }
 
 
 class Gazing(Primitive):

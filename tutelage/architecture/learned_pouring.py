@@ -8,31 +8,54 @@ pours with the learned skill (a positional space and the angle space, footnote 1
 puts the bottle back upright where it stood and lets go. Success is read from the
 simulator (`check_pouring`): 9 of the 10 grains in the glass, glass and bottle upright,
 the bottle on the table and not held.
+
+`objects="other"` puts a shorter, slimmer bottle (the flask, 17 cm, with its own 10
+grains) and a wider, lower glass (the bowl) on the table too, where no demonstration
+went, and asks the robot to pour from the flask into the bowl.
 """
 
 from __future__ import annotations
 
 import time as wallclock
 from collections.abc import Callable, Sequence
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
 from tutelage.architecture.interactive import InteractiveSession
 from tutelage.architecture.lesson_run import play, run_fields
 from tutelage.architecture.session import Session
+from tutelage.description.objects import bottle, glass
 from tutelage.description.robot import builtin_humanoid
 from tutelage.description.tutor import builtin_tutor
 from tutelage.memory.procedural import ProceduralMemory
 from tutelage.perception.motion_tracker import TrackerSettings
 from tutelage.scenarios import gestures as g
+from tutelage.scenarios.scene import Region, SceneDescription, place
 from tutelage.scenarios.success import check_pouring
 from tutelage.scenarios.tutor_script import SHIPPED_SCRIPTS, load_script
 
 POURING_SCRIPT = SHIPPED_SCRIPTS / "pouring.toml"
-BOTTLE, GLASS = "bottle", "tall"
-"""What the robot is asked to pour from and into after the lesson."""
+POURS = {"taught": ("bottle", "tall"), "other": ("flask", "bowl")}
+"""What the robot is asked to pour from and into after the lesson, by `objects`."""
+OTHER_GRAINS = 10
 MAX_TIME = 600.0
 """[s] of simulated time the whole session may take (five pours of about 40 s each, then the robot's)."""
+
+
+def with_other_objects(scene: SceneDescription, seed: int) -> SceneDescription:
+    """The lesson's scene with the flask added on the robot's left, beside the bottle, and the bowl ahead of the bottle.
+
+    Where the tutor can take hold of them from its side of the table and no pour of the
+    lesson passes.
+    """
+    regions = {name: Region((p.x, p.x), (p.y, p.y)) for name, p in scene.placements.items()}
+    regions["flask"] = Region((0.39, 0.41), (0.27, 0.29))
+    regions["bowl"] = Region((0.61, 0.63), (0.13, 0.15))
+    objects = [*scene.objects.values(), bottle("flask", radius=0.03, height=0.17, rgba=(0.55, 0.35, 0.15, 1.0)),
+               glass("bowl", radius=0.045, height=0.09, rgba=(0.85, 0.85, 0.55, 1.0))]
+    placed = place(objects, regions, seed, scene.table, min_gap=0.0)
+    return replace(placed, contents={**scene.contents, "flask": OTHER_GRAINS})
 
 
 def pouring_instruction(bottle: str, glass: str) -> list[g.Gesture]:
@@ -49,34 +72,42 @@ def run_learned_pouring(
     echo: Callable[[str], None] | None = print,
     observers: Sequence[Callable[[Session], None]] = (),
     optimise: bool = True,
+    objects: str = "taught",
 ) -> dict[str, Any]:
     """The whole interactive pouring session; returns its JSON-ready result.
 
     `skills`: the skill memory's folder (a temporary one if None). `optimise`: the learned
     movement's attractor vectors are optimised (Sect. 5.2), planned ahead; else the GMR is tracked.
+    `objects`: "taught" pours from the lesson's bottle into its tall glass, "other" from the
+    flask into the bowl (`with_other_objects`).
     """
+    if objects not in POURS:
+        raise ValueError(f"objects must be one of {', '.join(POURS)}, got {objects!r}")
     started = wallclock.perf_counter()
     taught = load_script(script, seed)
+    scene = taught.scene if objects == "taught" else with_other_objects(taught.scene, seed)
+    source, target = POURS[objects]
     interactive = InteractiveSession(
-        builtin_humanoid(), taught.scene, builtin_tutor(), list(taught.steps) + pouring_instruction(BOTTLE, GLASS),
+        builtin_humanoid(), scene, builtin_tutor(), list(taught.steps) + pouring_instruction(source, target),
         ProceduralMemory.shipped("pouring"), "pouring", skills=skills, sensor=sensor, tracker=tracker, seed=seed,
         echo=echo, include_angle=True, optimise=optimise,
     )
     outcome, tutor_failure = play(interactive, MAX_TIME, observers)
-    measured = check_pouring(interactive.session.world, BOTTLE, GLASS)
+    measured = check_pouring(interactive.session.world, source, target)
     roles = interactive.roles
     if tutor_failure is not None:
         failure = tutor_failure
     elif outcome != "pouring_done":
         failure = f"the session ended in {outcome}" if outcome else f"no outcome within {MAX_TIME:.0f} s"
-    elif roles != {"L1": BOTTLE, "L2": GLASS}:
-        failure = f"the robot took L1 = {roles.get('L1')}, L2 = {roles.get('L2')}, not {BOTTLE} into {GLASS}"
+    elif roles != {"L1": source, "L2": target}:
+        failure = f"the robot took L1 = {roles.get('L1')}, L2 = {roles.get('L2')}, not {source} into {target}"
     elif not measured.success:
         failure = "the simulator does not see the grains in the glass, both standing"
     else:
         failure = None
     return {
         "scenario": "pouring",
+        "objects": objects,
         "sensor": sensor,
         "seed": seed,
         **interactive.summary(),
@@ -85,5 +116,5 @@ def run_learned_pouring(
         "measured": measured.as_dict(),
         "grains_in_glass": measured.grains_in_glass,
         "grains_spilled": measured.grains_spilled,
-        **run_fields(interactive, taught.scene, started),
+        **run_fields(interactive, scene, started),
     }

@@ -9,6 +9,12 @@ primitive; success is read from the simulator as in the scripted run.
 `objects="candle"` swaps the two new objects for a candle and a candlestick whose cup
 sits on an arm beside its stem, so its top is not above its centre: only a space
 between the right feature points puts the candle in the cup (paper Sect. 6.1).
+
+`obstacle=True` is Sect. 5.2's example: after the lesson, on a table the lesson never
+used there, the world sets a tall box down midway between the two new objects, in the
+learned path. The robot sees it through its sensors like any object; the result
+measures, in the simulator, how near the robot and what it carries came to the box
+while the learned movement ran (`obstacle.min_distance_m`, negative: they hit it).
 """
 
 from __future__ import annotations
@@ -22,7 +28,7 @@ from typing import Any
 from tutelage.architecture.interactive import InteractiveSession
 from tutelage.architecture.lesson_run import play, run_fields
 from tutelage.architecture.session import Session
-from tutelage.description.objects import candle, candle_holder
+from tutelage.description.objects import box, candle, candle_holder
 from tutelage.description.robot import builtin_humanoid
 from tutelage.description.tutor import builtin_tutor
 from tutelage.memory.procedural import ProceduralMemory
@@ -40,6 +46,11 @@ INSTRUCTIONS = {"one": "left", "both": "both"}
 SEQUENCES = {"one": "one_handed", "both": "bimanual"}
 MAX_TIME = 400.0
 """[s] of simulated time the whole session may take."""
+OBSTACLE = "obstacle"
+OBSTACLE_SIZE = (0.05, 0.05, 0.22)
+"""[m] the box put in the learned path: taller than the path rises over the table."""
+OBSTACLE_PARKED = (0.26, -0.58)
+"""[m] where the box waits during the lesson, at the table's corner by the robot, out of every path."""
 
 
 def with_candle(scene: SceneDescription, seed: int) -> SceneDescription:
@@ -51,6 +62,20 @@ def with_candle(scene: SceneDescription, seed: int) -> SceneDescription:
     objects = [o for n, o in scene.objects.items() if n not in NEW_OBJECTS] + [candle(), candle_holder()]
     placed = place(objects, regions, seed, scene.table, min_gap=0.0)
     return replace(placed, contents=scene.contents)
+
+
+def with_obstacle(scene: SceneDescription, seed: int) -> SceneDescription:
+    """The scene with the obstacle box parked at `OBSTACLE_PARKED`."""
+    regions = {name: Region((p.x, p.x), (p.y, p.y)) for name, p in scene.placements.items()}
+    regions[OBSTACLE] = Region((OBSTACLE_PARKED[0],) * 2, (OBSTACLE_PARKED[1],) * 2)
+    objects = [*scene.objects.values(), box(OBSTACLE, OBSTACLE_SIZE, rgba=(0.45, 0.45, 0.45, 1.0), mass=2.0)]
+    return replace(place(objects, regions, seed, scene.table, min_gap=0.0), contents=scene.contents)
+
+
+def obstacle_between(scene: SceneDescription, top: str, bottom: str) -> g.Gesture:
+    """The world sets the obstacle down midway between `top` and `bottom` (where the learned path passes)."""
+    a, b = scene.placements[top], scene.placements[bottom]
+    return g.SetDown(OBSTACLE, at=(round((a.x + b.x) / 2.0, 3), round((a.y + b.y) / 2.0, 3)))
 
 
 def instruction(top: str, bottom: str, hands: str) -> list[g.Gesture]:
@@ -69,10 +94,12 @@ def run_learned_stacking(
     echo: Callable[[str], None] | None = print,
     observers: Sequence[Callable[[Session], None]] = (),
     optimise: bool = False,
+    obstacle: bool = False,
 ) -> dict[str, Any]:
     """The whole interactive stacking session; returns its JSON-ready result.
 
     `optimise`: the learned movement's attractor vectors are optimised (planned ahead).
+    `obstacle`: a box is set down in the learned path after the lesson (`with_obstacle`).
     """
     if hands not in INSTRUCTIONS:
         raise ValueError(f"hands must be 'one' or 'both', got {hands!r}")
@@ -82,12 +109,43 @@ def run_learned_stacking(
     taught = load_script(script, seed)
     scene = with_candle(taught.scene, seed) if objects == "candle" else taught.scene
     top, bottom = ("candle", "holder") if objects == "candle" else NEW_OBJECTS
+    steps = list(taught.steps)
+    clearance = None
+    if obstacle:
+        scene = with_obstacle(scene, seed)
+        steps.append(obstacle_between(scene, top, bottom))
+        clearance = ObstacleClearance(top)
+        observers = [*observers, clearance]
     result = run_taught_stacking(
-        scene, list(taught.steps) + instruction(top, bottom, hands), seed, asked=(hands, top, bottom),
+        scene, steps + instruction(top, bottom, hands), seed, asked=(hands, top, bottom),
         task_space=task_space, sensor=sensor, tracker=tracker, echo=echo, observers=observers, started=started,
         optimise=optimise,
     )
+    if clearance is not None:
+        result["obstacle"] = clearance.as_dict()
+        if result["success"] and clearance.hit:
+            result["success"], result["failure"] = False, (
+                f"the robot or {top} hit the obstacle ({clearance.closest * 1000:.0f} mm)")
     return {"scenario": "stacking", "hands": hands, "objects": objects, **result}
+
+
+class ObstacleClearance:
+    """An observer: how near the robot and the object it carries come to the obstacle while a learned movement runs."""
+
+    def __init__(self, carried: str) -> None:
+        self.carried = carried
+        self.closest = float("inf")
+
+    def __call__(self, session: Session) -> None:
+        if any(state.endswith("_skill") for state in session.active_states or ()):
+            self.closest = min(self.closest, session.world.clearance(OBSTACLE, [self.carried]))
+
+    @property
+    def hit(self) -> bool:
+        return self.closest <= 0.0
+
+    def as_dict(self) -> dict[str, Any]:
+        return {"min_distance_m": None if self.closest == float("inf") else round(self.closest, 4), "hit": self.hit}
 
 
 def run_taught_stacking(

@@ -112,7 +112,8 @@ def _run_stacking(options: dict[str, Any], observers: Sequence[Observer], echo: 
     space = None if options["task-space"] == "select" else options["task-space"]
     return run_learned_stacking(options["hands"], options["seed"], objects=options["objects"], task_space=space,
                                 sensor=options["sensor"], tracker=tracker_settings(options), echo=echo,
-                                observers=observers, optimise=options["movement"] == "optimised")
+                                observers=observers, optimise=options["movement"] == "optimised",
+                                obstacle=options.get("obstacle", False))
 
 
 def _check_stacking(options: dict[str, Any]) -> None:
@@ -139,22 +140,29 @@ def _stacking_summary(result: dict[str, Any]) -> str:
         f"{verdict}: stacking ({how}, {hands}, seed {result['seed']}): "
         f"horizontal error {measured['horizontal_error'] * 100:.2f} cm, tilt {measured['tilt_deg']:.1f} deg, "
         f"gap {measured['vertical_gap'] * 1000:.1f} mm, sim {result['sim_time_s']:.1f} s in {result['wall_time_s']:.1f} s wall"
-        + failure
+        + _obstacle_summary(result.get("obstacle")) + failure
     )
+
+
+def _obstacle_summary(obstacle: dict[str, Any] | None) -> str:
+    if obstacle is None or obstacle["min_distance_m"] is None:
+        return ""
+    return f", closest to the obstacle {obstacle['min_distance_m'] * 1000:.0f} mm{' (hit)' if obstacle['hit'] else ''}"
 
 
 def _run_pouring(options: dict[str, Any], observers: Sequence[Observer], echo: Echo) -> dict[str, Any]:
     from tutelage.architecture.learned_pouring import run_learned_pouring
 
     return run_learned_pouring(options["seed"], sensor=options["sensor"], tracker=tracker_settings(options),
-                               echo=echo, observers=observers, optimise=options["movement"] == "optimised")
+                               echo=echo, observers=observers, optimise=options["movement"] == "optimised",
+                               objects=options["objects"])
 
 
 def _pouring_summary(result: dict[str, Any]) -> str:
     verdict = "SUCCESS" if result["success"] else "FAILURE"
     measured = result["measured"]
     return (
-        f"{verdict}: pouring (learned in {result['selected_space']}, seed {result['seed']}): "
+        f"{verdict}: pouring (learned in {result['selected_space']}, {result['objects']} objects, seed {result['seed']}): "
         f"{result['grains_in_glass']} grains in the glass, {result['grains_spilled']} spilled, "
         f"glass tilt {measured['glass_tilt_deg']:.1f} deg, bottle tilt {measured['bottle_tilt_deg']:.1f} deg, "
         f"sim {result['sim_time_s']:.1f} s in {result['wall_time_s']:.1f} s wall"
@@ -268,6 +276,12 @@ SCENARIOS: dict[str, Scenario] = {
         {
             "sensor": Option(dict(SENSORS), "tracker", "how the robot sees"),
             "movement": Option(MOVEMENTS, "optimised", "how the learned movement is made"),
+            "objects": Option(
+                {"taught": "the lesson's bottle into its tall glass",
+                 "other": "a shorter, slimmer bottle into a wider, lower glass, neither demonstrated"},
+                "taught",
+                "what the robot pours after learning",
+            ),
         },
         tracker=lambda options: options["sensor"] == "tracker",
     ),

@@ -17,6 +17,10 @@ rollout, each a mean over the T steps of the horizon:
 - joint speeds: sum_j max(0, |q'_j| - s v_j)^2, the speed a joint would need beyond the
   share s (`SPEED_SHARE`) of its limit v_j, which the executing IK would cut off.
 
+Beside the terms, each evaluation counts the joint-limit violations of Fig. 15: the
+rollout's steps times joints outside their range (`VIOLATIONS`), which the executing IK
+would clip.
+
 The gradient comes from one adjoint pass through the rollout; R-Prop needs only its
 signs, so terms of very different sizes do not stall it.
 """
@@ -36,6 +40,8 @@ from tutelage.kinematics.configuration import Configuration
 from tutelage.kinematics.limits import JointLimit
 
 TERMS = ("imitation", "joint_limits", "collision", "smoothness", "joint_speeds")
+VIOLATIONS = "joint_limit_violations"
+"""The count beside the terms: rollout steps x joints outside their range (not a cost, unweighted)."""
 SPEED_SHARE = 0.7
 """The share of a joint's speed limit beyond which the joint-speed term grows."""
 
@@ -68,9 +74,11 @@ class OptimisedMovement:
         knots: (K,) times [s] of the attractor vectors, from the movement's start.
         attractors: (K, d) the optimised vectors in the task's coordinates.
         before, after: the cost terms (unweighted, by name in `TERMS`) of the initial and
-            the optimised vectors, and "total" (weighted).
+            the optimised vectors, "total" (weighted) and `VIOLATIONS`.
         history: the total cost at every evaluation.
         seconds: wall-clock time of the optimisation.
+        iterations: the terms, total and `VIOLATIONS` at every iteration (0 = the start), for Fig. 15.
+        dt: [s] the rollout's step, in which `VIOLATIONS` are counted.
     """
 
     knots: np.ndarray
@@ -79,6 +87,19 @@ class OptimisedMovement:
     after: dict[str, float]
     history: tuple[float, ...] = field(repr=False)
     seconds: float
+    iterations: tuple[dict[str, float], ...] = field(default=(), repr=False)
+    dt: float = 0.0
+
+    def as_dict(self) -> dict[str, object]:
+        """The JSON-ready record of the optimisation: iterations, costs per iteration, violations before and after."""
+        return {
+            "iterations": len(self.iterations) - 1,
+            "seconds": round(self.seconds, 3),
+            "rollout_dt_s": self.dt,
+            "joint_limit_violations_before": int(self.before[VIOLATIONS]),
+            "joint_limit_violations_after": int(self.after[VIOLATIONS]),
+            "per_iteration": [{name: round(value, 6) for name, value in terms.items()} for terms in self.iterations],
+        }
 
 
 class MovementCost:
@@ -113,6 +134,8 @@ class MovementCost:
         self.precisions = np.linalg.inv(covariances)
         self.evaluated: dict[bytes, dict[str, float]] = {}
         """The terms of every point `objective` was asked for, by the bytes of the flattened vectors."""
+        self.trace: list[dict[str, float]] = []
+        """The terms of every evaluation of `objective`, in order (R-Prop: one per iteration)."""
         self.speed_bound = SPEED_SHARE * np.asarray(max_speed, dtype=float)
 
     def evaluate(self, attractors: np.ndarray) -> tuple[dict[str, float], np.ndarray, Trajectory]:
@@ -146,6 +169,7 @@ class MovementCost:
         by_q[1:] += by_speed
         by_q[:-1] -= by_speed
         terms["total"] = sum(weights.of(term) * terms[term] for term in TERMS)
+        terms[VIOLATIONS] = float(self.joint_limit.violations(q))
         return terms, rollout.gradient(trajectory, by_q), trajectory
 
     def objective(self, flat: np.ndarray) -> tuple[float, np.ndarray]:
@@ -153,6 +177,7 @@ class MovementCost:
         attractors = flat.reshape(-1, self.rollout.task.dim)
         terms, grad, _ = self.evaluate(attractors)
         self.evaluated[flat.tobytes()] = terms
+        self.trace.append(terms)
         return terms["total"], grad.ravel()
 
 
@@ -173,9 +198,10 @@ def optimise(
     began = time.perf_counter()
     start = np.array(initial, dtype=float).ravel()
     cost.evaluated.clear()
+    cost.trace.clear()
     result = irprop_plus(cost.objective, start, initial_step, iterations,
                          min_step=1e-5, max_step=max_step, on_iteration=on_iteration)
     # R-Prop evaluated both the start and the best point: their terms need no rollout again.
     before, after = cost.evaluated[start.tobytes()], cost.evaluated[result.x.tobytes()]
     return OptimisedMovement(np.asarray(knots, dtype=float), result.x.reshape(initial.shape), before, after,
-                             result.history, time.perf_counter() - began)
+                             result.history, time.perf_counter() - began, tuple(cost.trace), cost.rollout.dt)

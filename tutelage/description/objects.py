@@ -289,13 +289,16 @@ def glass(name: str = "glass", radius: float = 0.035, height: float = 0.10,
 
 
 def bottle(name: str = "bottle", radius: float = 0.033, rgba: tuple[float, ...] = (0.15, 0.55, 0.25, 1.0),
-           mass: float = 0.25) -> ObjectDescription:
-    """A hollow bottle: body, conical shoulder and open neck, all walls of boxes.
+           mass: float = 0.25, height: float = 0.21) -> ObjectDescription:
+    """A hollow bottle `height` [m] tall: body, conical shoulder and open neck, all walls of boxes.
 
-    Spheres of radius up to 8 mm pass through its neck. `top` is the mouth's centre.
+    The body and shoulder scale with the height; the neck is 5 cm long and 14 mm wide
+    whatever the height (spheres of radius up to 8 mm pass through it). `top` is the
+    mouth's centre.
     """
     wall = 0.004
-    body_top, shoulder_top, mouth = 0.13, 0.16, 0.21
+    mouth = height
+    body_top, shoulder_top = 0.13 * (mouth - 0.05) / 0.16, mouth - 0.05
     neck_radius = 0.014
     slope = math.atan2(radius - neck_radius, shoulder_top - body_top)
     parts = (

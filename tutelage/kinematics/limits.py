@@ -90,6 +90,10 @@ class JointLimit:
         """dH/dq at joint angles q, shape (nv,) or (T, nv) (row by row)."""
         return self._past_border(q) / self.span**2
 
+    def violations(self, q: np.ndarray) -> int:
+        """How many joint angles of q, shape (nv,) or (T, nv), are outside [lower, upper] (Fig. 15's count)."""
+        return int(np.count_nonzero((q < self.lower) | (q > self.upper)))
+
     def curvature(self, q: np.ndarray) -> np.ndarray:
         """The diagonal of d2H/dq2 at joint angles q, shape (nv,) (H has no cross terms)."""
         inside = (q > self.lower_border) & (q < self.upper_border)

@@ -50,6 +50,14 @@ class Fill:
 
 
 @dataclass(frozen=True)
+class Set:
+    """On arrival, the world sets `obj` down upright on the table at `at` (x, y) [m] (no hand does)."""
+
+    obj: str
+    at: tuple[float, float]
+
+
+@dataclass(frozen=True)
 class Free:
     """The hand's orientation is left to the body's posture."""
 
@@ -629,6 +637,22 @@ class Refill(Gesture):
 
 
 @dataclass
+class SetDown(Gesture):
+    """The world sets `object` down upright on the table at `at` (x, y) [m], then the tutor waits `seconds`.
+
+    As an obstacle is put in the robot's way after the lesson: nobody's hand does it.
+    """
+
+    object: str
+    at: tuple[float, float]
+    seconds: float = 1.0
+    kind = "set_down"
+
+    def plan(self, view: TutorView, style: Style) -> list[Keyframe]:
+        return [Keyframe(0.05, events=(Set(self.object, tuple(self.at)),)), Keyframe(self.seconds)]
+
+
+@dataclass
 class Wait(Gesture):
     """Stay as you are for `seconds`."""
 
@@ -640,7 +664,8 @@ class Wait(Gesture):
 
 
 GESTURES: dict[str, type[Gesture]] = {
-    g.kind: g for g in (Tap, Shake, Point, Hide, Show, PickAndPlace, Move, Pour, Refill, RaiseHand, LowerHands, Wait)
+    g.kind: g for g in (Tap, Shake, Point, Hide, Show, PickAndPlace, Move, Pour, Refill, SetDown, RaiseHand, LowerHands,
+                        Wait)
 }
 
 

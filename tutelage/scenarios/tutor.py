@@ -31,6 +31,7 @@ from tutelage.scenarios.gestures import (
     Keyframe,
     Level,
     Release,
+    Set,
     Style,
     Through,
     Tilted,
@@ -251,6 +252,10 @@ class ScriptedTutor:
                 if isinstance(event, Fill):
                     count = world.refill(event.container)
                     self.say(f"(the world) {event.container} is refilled: {count} grains put back into it")
+                    continue
+                if isinstance(event, Set):
+                    world.set_down(event.obj, event.at)
+                    self.say(f"(the world) {event.obj} is set down at x = {event.at[0]:.2f}, y = {event.at[1]:.2f} m")
                     continue
                 if isinstance(event, Grasp):
                     world.tutor_grasp(event.side, event.obj)

@@ -294,6 +294,30 @@ class World:
         mujoco.mj_forward(m, d)
         return count
 
+    def clearance(self, name: str, others: Sequence[str] = (), within: float = 0.3) -> float:
+        """[m] the smallest distance from object `name` to the robot's body and to the objects `others`.
+
+        Signed (negative when they interpenetrate), measured between the simulator's
+        geometries, at most `within`.
+        """
+        m = self.model
+        robot_root = m.body(_root_body(self.robot.mjcf_path)).id
+        bodies = {self._body_id(other) for other in others}
+        near = [g for g in range(m.ngeom)
+                if m.body_rootid[m.geom_bodyid[g]] == robot_root or m.geom_bodyid[g] in bodies]
+        own = [g for g in range(m.ngeom) if m.geom_bodyid[g] == self._body_id(name)]
+        return min((float(mujoco.mj_geomDistance(m, self.data, a, b, within, None)) for a in own for b in near),
+                   default=within)
+
+    def set_down(self, name: str, at: tuple[float, float]) -> None:
+        """Put object `name` upright on the table top at `at` (x, y) [m], at rest (nobody's hand does)."""
+        m, d = self.model, self.data
+        joint = m.body_jntadr[self._body_id(name)]
+        address, velocity = m.jnt_qposadr[joint], m.jnt_dofadr[joint]
+        d.qpos[address : address + 7] = [at[0], at[1], self.scene.table.height, 1.0, 0.0, 0.0, 0.0]
+        d.qvel[velocity : velocity + 6] = 0.0
+        mujoco.mj_forward(m, d)
+
     def grains_in(self, container: str) -> int:
         """How many grains lie inside `container` (within its wall, between its floor and its top)."""
         pose = self.object_pose(container)

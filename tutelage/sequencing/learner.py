@@ -204,6 +204,8 @@ class SkillLearner:
         self.seed = seed
         self.demonstrations: list[Demonstration] = []
         self.skill: LearnedSkill | None = None
+        self.selection: PoolSelection | None = None
+        """The pool scored over the remembered demonstrations (from two on)."""
 
     def remember(self, demonstration: Demonstration) -> LearningReport:
         """Learn from one more confirmed demonstration; see `LearningReport`."""
@@ -216,6 +218,7 @@ class SkillLearner:
         if len(demos) >= 2:
             selection = select_task_space(demos, include_angle=self.include_angle)
             ranking = {s.name: s.score for s in selection.positions}
+            self.selection = selection
         best = self.task_space or (next(iter(ranking)) if ranking else None)
         if best is not None:
             if self.skill is None or self.skill.task_space != best:
