@@ -4,6 +4,7 @@
     tutelage view ...                     live or replayed in the browser (tutelage.viewer.command)
     tutelage chart NAME                   the session's state chart for task NAME (tutelage.architecture.cli)
     tutelage sweep SCENARIO|FILE.toml ... many seeds and conditions, summarised (tutelage.architecture.sweep)
+    tutelage figures RESULT.json DIR      the paper's figures from a saved result (tutelage.architecture.cli)
 
 It sits on top so that the loop (`architecture`) never imports the viewer: a run's
 `--record` recorder is made here and handed to the run as an observer. Every bad
@@ -35,6 +36,7 @@ def parser() -> argparse.ArgumentParser:
     view_command.add_arguments(commands.add_parser("view", help="watch a run live or replayed in the browser"))
     run_cli.add_chart_arguments(commands.add_parser("chart", help="print the session's state chart (states and transitions)"))
     sweep.add_sweep_arguments(commands.add_parser("sweep", help="run a scenario over seeds and conditions; success rates and plots"))
+    run_cli.add_figures_arguments(commands.add_parser("figures", help="draw the paper's figures from a saved result"))
     return top
 
 
@@ -47,6 +49,8 @@ def main(argv: list[str] | None = None) -> int:
             return run_cli.chart_command(args)
         if args.command == "sweep":
             return sweep.sweep_command(args)
+        if args.command == "figures":
+            return run_cli.figures_command(args)
         return _run(args)
     except run_cli.UsageError as error:
         print(f"tutelage {args.command}: error: {error}", file=sys.stderr)

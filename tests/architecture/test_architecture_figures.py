@@ -7,6 +7,7 @@ import pytest
 
 from tutelage.architecture.interactive import CENTRES, learning_record
 from tutelage.architecture.learning_figures import write_figures
+from tutelage.cli import main
 from tutelage.control.movement_optimisation import VIOLATIONS, OptimisedMovement
 from tutelage.learning import synthetic
 from tutelage.sequencing.learner import SkillLearner
@@ -45,3 +46,16 @@ def test_a_result_that_learned_nothing_has_no_figures(tmp_path):
     with pytest.raises(ValueError, match="learned no skill"):
         write_figures({"pool_scores": {}, "learning": None}, tmp_path)
     assert list(tmp_path.iterdir()) == []
+
+
+def test_tutelage_figures_draws_them_from_a_saved_result_and_names_a_bad_file(tmp_path, capsys):
+    saved = tmp_path / "result.json"
+    saved.write_text(json.dumps({"seed": 0, "result": _result(True)}))  # as a sweep's runs.jsonl line holds it
+    assert main(["figures", str(saved), str(tmp_path / "figures")]) == 0
+    assert sorted(p.name for p in (tmp_path / "figures").iterdir()) == [
+        "demonstrations.png", "optimisation.png", "pool_scores.png"]
+    broken = tmp_path / "broken.json"
+    broken.write_text("{not json")
+    assert main(["figures", str(broken), str(tmp_path / "other")]) == 2
+    assert f"{broken}: cannot read a result from it" in capsys.readouterr().err
+    assert not (tmp_path / "other").exists()

@@ -29,6 +29,8 @@ from tutelage.kinematics.configuration import Configuration
 from tutelage.kinematics.ik import Goal
 from tutelage.kinematics.limits import JointLimit
 from tutelage.kinematics.tasks import Position
+from tutelage.learning.skill_learning import learn_skill
+from tutelage.learning.synthetic import pouring_demonstrations
 from tutelage.sequencing.learned import OMEGA, LearnedMovement
 from tutelage.memory.procedural import ProceduralMemory
 from tutelage.sequencing.movement_planning import (
@@ -131,6 +133,24 @@ def test_the_gradient_of_each_term_matches_finite_differences(problem, term):
                         for e in np.eye(len(flat))])
     assert np.linalg.norm(numeric) > 0.0, f"{term} is not active"
     assert np.linalg.norm(analytic - numeric) < GRADIENT_TOLERANCE[term] * np.linalg.norm(numeric)
+
+
+def test_the_gradient_of_a_pour_in_position_and_angle_matches_finite_differences(make_rig):
+    """The stacked task (bottle mouth over the glass, viewed angle): its attractor vectors are (K, 4)."""
+    rig = make_rig()
+    rig.pick_up("red")
+    rig.pom.bind({"L1": "red", "L2": "green"})
+    skill = learn_skill(pouring_demonstrations(5, np.random.default_rng(0)), name="pouring", include_angle=True)
+    movement = LearnedMovement(skill, optimisation=QUICK, touch=False)
+    assert movement.prepare(rig.ctx)
+    configuration = Configuration.mirroring(rig.pom.tree, rig.controller.q)
+    cost, initial, _ = QUICK.problem(movement, configuration, CollisionAvoidance(rig.pom))
+    assert initial.shape == (QUICK.attractors, 4)
+    analytic = cost.evaluate(initial)[1].ravel()
+    flat, h = initial.ravel(), 1e-5
+    numeric = np.array([(cost.objective(flat + h * e)[0] - cost.objective(flat - h * e)[0]) / (2 * h)
+                        for e in np.eye(len(flat))])
+    assert np.linalg.norm(analytic - numeric) < 0.05 * np.linalg.norm(numeric)
 
 
 @pytest.mark.parametrize("term", TERMS)

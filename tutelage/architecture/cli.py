@@ -15,6 +15,7 @@ observers (a run recorder, for `--record`) and prints the errors.
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import tempfile
 from collections.abc import Callable, Iterable, Sequence
@@ -68,6 +69,32 @@ def add_run_arguments(run: argparse.ArgumentParser) -> None:
 def add_chart_arguments(chart: argparse.ArgumentParser) -> None:
     """The `chart` subcommand's arguments."""
     chart.add_argument("task", metavar="NAME", help="a task with shipped sequences (e.g. stacking)")
+
+
+def add_figures_arguments(figures: argparse.ArgumentParser) -> None:
+    """`tutelage figures RESULT DIR`."""
+    figures.add_argument("result", metavar="RESULT", help="a learned stacking or pouring run's result JSON (--result, "
+                                                         "or a line of a sweep's runs.jsonl)")
+    figures.add_argument("folder", metavar="DIR", help="where the PNGs go (created if missing)")
+
+
+def figures_command(args: argparse.Namespace) -> int:
+    """Draw the paper's figures from a saved result (see `learning_figures`)."""
+    from tutelage.architecture.learning_figures import write_figures
+
+    try:
+        result = json.loads(Path(args.result).read_text())
+    except (OSError, ValueError) as error:
+        raise UsageError(f"{args.result}: cannot read a result from it ({error})") from None
+    result = result.get("result", result)  # a sweep's runs.jsonl line holds the result under "result"
+    try:
+        paths = write_figures(result, args.folder)
+    except (KeyError, TypeError) as error:
+        raise UsageError(f"{args.result}: not a learned session's result (no {error})") from None
+    except ValueError as error:
+        raise UsageError(f"{args.result}: {error}") from None
+    print("figures written: " + ", ".join(str(p) for p in paths))
+    return 0
 
 
 def chart_command(args: argparse.Namespace) -> int:
