@@ -54,7 +54,7 @@ def _pool_scores(result: dict[str, Any], path: Path) -> Path:
     import matplotlib.pyplot as plt
 
     scores, selected = result["pool_scores"], result["selected_space"]
-    names = list(scores)[::-1]  # best at the top
+    names = sorted(scores, key=scores.get)  # best at the top (a result file may hold them in any order)
     figure, axis = plt.subplots(figsize=(7.0, 0.28 * len(names) + 1.2))
     colours = ["tab:orange" if name == selected else "tab:blue" for name in names]
     axis.barh(names, [scores[name] for name in names], color=colours)
@@ -99,13 +99,14 @@ def _optimisation(record: dict[str, Any], path: Path) -> Path:
     figure, cost_axis = plt.subplots(figsize=(7.0, 4.0))
     for term in ("total", "imitation", "joint_limits", "collision", "smoothness", "joint_speeds"):
         values = np.array([it[term] for it in iterations])
-        if np.any(values > 0.0):
-            cost_axis.semilogy(steps, np.maximum(values, 1e-12), label=term, lw=2.0 if term == "total" else 1.0)
+        if np.any(values > 0.0):  # a term at 0 leaves a gap on the log scale
+            cost_axis.semilogy(steps, np.where(values > 0.0, values, np.nan), label=term, lw=2.0 if term == "total" else 1.0)
     cost_axis.set_xlabel("R-Prop iteration")
     cost_axis.set_ylabel("cost term (unweighted; total weighted)")
     violations_axis = cost_axis.twinx()
-    violations_axis.step(steps, [it["joint_limit_violations"] for it in iterations], where="post", color="black",
-                         ls="--", label="joint-limit violations")
+    violations = [it["joint_limit_violations"] for it in iterations]
+    violations_axis.step(steps, violations, where="post", color="black", ls="--", label="joint-limit violations")
+    violations_axis.set_ylim(0.0, max(1.0, 1.1 * max(violations)))
     violations_axis.set_ylabel(f"joint-limit violations (rollout steps of {record['rollout_dt_s'] * 1000:.0f} ms x joints)")
     cost_axis.legend(loc="upper right", fontsize=7)
     violations_axis.legend(loc="center right", fontsize=7)
