@@ -86,6 +86,7 @@ class Proximity:
         distance: signed distance [m], negative when they interpenetrate.
         point_a, point_b: the closest points in world coordinates, shape (3,) each.
         normal: unit vector, shape (3,), along which `distance` grows when a moves.
+        activation: [m] the pair's activation distance.
     """
 
     a: Shape
@@ -94,6 +95,7 @@ class Proximity:
     point_a: np.ndarray
     point_b: np.ndarray
     normal: np.ndarray
+    activation: float
 
 
 class CollisionAvoidance:
@@ -102,7 +104,8 @@ class CollisionAvoidance:
     Pairs that are checked: the two arms against each other; an arm's elbow, forearm
     and hand against the torso, pedestal and head; an arm against the static elements
     and against every object it does not hold; a held object against everything else
-    that is not its holding arm. Pairs between owners passed to `ignore` are skipped.
+    that is not its holding arm. Pairs between owners passed to `ignore` are skipped;
+    pairs passed to `keep_apart` are avoided within a shorter distance of their own.
 
     Args:
         pom: the memory that knows the scene: the robot, the static elements, the objects
@@ -125,6 +128,7 @@ class CollisionAvoidance:
             geometry = to_coal(element.part.shape)
             self.shapes.append(_shape(element.name, element.name, None, "static", element.name, geometry, np.eye(4)))
         self._ignored: set[frozenset[str]] = set()
+        self._within: dict[frozenset[str], float] = {}
         self._request = coal.DistanceRequest()
         self._result = coal.DistanceResult()
         self._pairs: list[tuple[Shape, Shape, coal.ComputeDistance]] = []
@@ -135,6 +139,18 @@ class CollisionAvoidance:
     def ignore(self, a: str, b: str) -> None:
         """Stop avoiding contact between owners `a` and `b` (e.g. "left_hand" and "red" to grasp it)."""
         self._ignored.add(frozenset((a, b)))
+        self.refresh()
+
+    def keep_apart(self, a: str, b: str, within: float) -> None:
+        """Avoid contact between owners `a` and `b` only closer than `within` [m] (at most the activation).
+
+        For two objects that come near each other by design but must not touch: a
+        bottle's mouth poured from just above a glass's rim.
+        """
+        if not 0.0 < within <= self.activation:
+            raise ValueError(f"within must be in (0, {self.activation}] m, got {within}")
+        self._ignored.discard(frozenset((a, b)))
+        self._within[frozenset((a, b))] = within
         self.refresh()
 
     def unignore(self, a: str, b: str) -> None:
@@ -227,10 +243,10 @@ class CollisionAvoidance:
             result = self._result
             result.clear()
             distance = compute(a.transform, b.transform, self._request, result)
-            if distance < self.activation:
-                found.append(
-                    Proximity(a, b, distance, result.getNearestPoint1(), result.getNearestPoint2(), -result.normal)
-                )
+            activation = self._within.get(frozenset((a.owner, b.owner)), self.activation)
+            if distance < activation:
+                found.append(Proximity(a, b, distance, result.getNearestPoint1(), result.getNearestPoint2(),
+                                       -result.normal, activation))
         return found
 
     def gradient(self, configuration: Configuration) -> np.ndarray:
@@ -244,8 +260,8 @@ class CollisionAvoidance:
         closest = np.inf
         for p in self.proximities(tree):
             closest = min(closest, p.distance)
-            depth = (self.activation - p.distance) / self.activation
-            value += 0.5 * depth * (self.activation - p.distance)
+            depth = (p.activation - p.distance) / p.activation
+            value += 0.5 * depth * (p.activation - p.distance)
             jacobian = tree.point_jacobian(p.a.frame, p.point_a) - tree.point_jacobian(p.b.frame, p.point_b)
             grad -= depth * (p.normal @ jacobian)
         self.closest = closest

@@ -83,6 +83,10 @@ ALIGNED = 0.01
 """[m] horizontally this close to its final place, an object may come down onto the other's top."""
 RIM_CLEARANCE = 0.01
 """[m] how far above the lower object's highest point the upper one's bottom stays until aligned."""
+APART = 0.01
+"""[m] objects that must not touch are avoided only this close: a pour holds the bottle's
+mouth about 2 cm above the glass's rim, as the demonstrations did, and a wider margin
+would push it off the glass."""
 IN_VIEW_PLANE = np.array([np.pi / 2])
 """The tilting object's up axis stays at right angles to the viewing axis."""
 STEADY_ROLE = "L2"
@@ -199,8 +203,11 @@ class LearnedMovement(Primitive):
     def start(self, ctx: RobotContext) -> None:
         if not self.prepare(ctx):
             return
-        if ctx.collision is not None and self.touch:
-            ctx.collision.ignore(*self.objects.values())
+        if ctx.collision is not None:
+            if self.touch:
+                ctx.collision.ignore(*self.objects.values())
+            else:
+                ctx.collision.keep_apart(*self.objects.values(), within=APART)
         ctx.say(f"{self.name}: {self.space.point_object} = {self.objects[self.space.point_object]}, "
                 f"{self.space.frame_object} = {self.objects[self.space.frame_object]}, {self.duration:.1f} s")
         if self.optimisation is not None:
