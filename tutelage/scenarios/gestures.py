@@ -526,7 +526,8 @@ class Pour(Gesture):
     """Pour from container `object` into `into`: hold its mouth over the other's rim, tilt, tilt back, put it back.
 
     From the grasp on, the hand's target is the container's mouth, so the mouth stays
-    where it is put however the arm turns the container. The mouth is held
+    where it is put however the arm turns the container; tipped back, the target is the
+    container's bottom again, so that it is put back where it stood. The mouth is held
     `POUR_HEIGHT` above the other's rim and `POUR_BACK` before its centre, on the side
     of the pouring hand's shoulder; while the container is still nearly upright it is
     held higher, so that its bottom edge stays `CLEARANCE` above that height and clear of
@@ -593,8 +594,11 @@ class Pour(Gesture):
             frames.append(tilt(quick, self.tilt_deg, style.time((self.tilt_deg - quick) / self.TRICKLE_DEG_S)))
         frames.append(Keyframe(self.seconds, hands={side: mouth_at(math.radians(self.tilt_deg))}))
         frames.append(tilt(self.tilt_deg, 0.0, style.time(1.0)))
-        frames += _carry(view, side, mouth_at(0.0), home + mouth + [0.0, 0.0, 0.003], style)
-        return frames + _let_go_and_rest(view, side, style)
+        # Back by its bottom: carried by its mouth, a container lands as far off its place as
+        # the wrist leaves it tilted (4 degrees: 1.5 cm), and drifts away pour by pour.
+        back = _carry(view, side, mouth_at(0.0) - mouth, home + [0.0, 0.0, 0.003], style)
+        back[0].points[side] = np.zeros(3)
+        return frames + back + _let_go_and_rest(view, side, style)
 
 
 @dataclass

@@ -158,7 +158,9 @@ def attention_scene(seed: int) -> SceneDescription:
 def pouring_scene(seed: int, grains: int = 10) -> SceneDescription:
     """A bottle holding `grains` grains on the robot's left and an empty glass on its right."""
     regions = {
-        "bottle": Region(x=(0.40, 0.46), y=(0.10, 0.18)),
+        # Not farther out to the left: at y = 0.176 the tutor's arm cannot set the bottle down
+        # again, and lets it drop from 5 cm.
+        "bottle": Region(x=(0.40, 0.46), y=(0.10, 0.16)),
         "glass": Region(x=(0.42, 0.48), y=(-0.16, -0.08)),
     }
     return place([bottle("bottle"), glass("glass")], regions, seed, contents={"bottle": grains})
