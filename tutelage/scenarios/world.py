@@ -301,11 +301,9 @@ class World:
         geometries, at most `within`.
         """
         m = self.model
-        robot_root = m.body(_root_body(self.robot.mjcf_path)).id
-        bodies = {self._body_id(other) for other in others}
-        near = [g for g in range(m.ngeom)
-                if m.body_rootid[m.geom_bodyid[g]] == robot_root or m.geom_bodyid[g] in bodies]
-        own = [g for g in range(m.ngeom) if m.geom_bodyid[g] == self._body_id(name)]
+        robot = m.body_rootid[m.geom_bodyid] == m.body(_root_body(self.robot.mjcf_path)).id
+        near = np.flatnonzero(robot | np.isin(m.geom_bodyid, [self._body_id(other) for other in others]))
+        own = np.flatnonzero(m.geom_bodyid == self._body_id(name))
         return min((float(mujoco.mj_geomDistance(m, self.data, a, b, within, None)) for a in own for b in near),
                    default=within)
 

@@ -214,7 +214,6 @@ class LearnedMovement(Primitive):
             self.optimised = self.optimisation(self, ctx)
             # A plan made ahead keeps its time base.
             self.clock = self.clock * float(self.optimised.knots[-1]) / self.duration
-            self.duration = float(self.clock[-1])
             before, after = self.optimised.before, self.optimised.after
             ctx.say(f"{self.name}: optimised {len(self.optimised.knots)} attractors in {self.optimised.seconds:.1f} s, "
                     + ", ".join(f"{term} {before[term]:.3g} -> {after[term]:.3g}" for term in before))
@@ -239,7 +238,6 @@ class LearnedMovement(Primitive):
             self.angle_targets, self.angle_weights = self._faded(skill.reproduce_angle(), angle)
             stretch = np.maximum(stretch, np.abs(np.diff(self.angle_targets[:, 0])) / (period * MAX_ANGLE_SPEED))
         self.clock = np.concatenate([[0.0], np.cumsum(period * np.maximum(stretch, 1.0))])
-        self.duration = float(self.clock[-1])
 
     def _faded(self, series: GaussianSeries, x0: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """The GMR means (Q, D) with the start offset x0 - mu(0) faded out by the spread, and the weights (Q, D).
@@ -287,6 +285,11 @@ class LearnedMovement(Primitive):
         return keep
 
     @property
+    def duration(self) -> float:
+        """[s] how long the movement runs: the end of its clock."""
+        return float(self.clock[-1])
+
+    @property
     def driven(self) -> Task:
         """What the movement drives: the position task, stacked with the angle's if the skill has one.
 
@@ -314,11 +317,6 @@ class LearnedMovement(Primitive):
         target, weights = self.drive_at(t)
         return target[:3], weights[:3]
 
-    def angle_target_at(self, t: float) -> tuple[np.ndarray, np.ndarray]:
-        """The angle's target (1,) [rad] and weight (1,) at movement time t [s] (clamped to the end)."""
-        target, weights = self.drive_at(t)
-        return target[3:], weights[3:]
-
     def skill_time(self, t: float | np.ndarray) -> float | np.ndarray:
         """The skill's time [s] at movement time t [s] (clamped to the ends), by the movement's clock."""
         return np.interp(t, self.clock, self.skill.times())
@@ -334,16 +332,15 @@ class LearnedMovement(Primitive):
         if self.task is None:
             return self.fail(ctx, self.failure.split(": ", 1)[-1])
         t = ctx.time - self._start
-        target, weights = self.target_at(t)
-        target = self._guarded(ctx, target)
+        drive, drive_weights = self.drive_at(t)  # once per period: position (3,), then the angle's
+        target, weights = self._guarded(ctx, drive[:3]), drive_weights[:3]
         controller = ctx.controller
         # The optimised vectors were rolled out without the attractor's speed bound (the
         # smoothness term keeps them moderate), so they run with a loose one.
         max_speed = 2.0 * self.max_speed if self.optimised is None else 1.0
         controller.pursue(self.task, target, weight=weights, tolerance=self.tolerance, omega=OMEGA, max_speed=max_speed)
         if self.angle is not None:
-            angle, weight = self.angle_target_at(t)
-            controller.pursue(self.angle, angle, weight=weight, tolerance=ANGLE_TOLERANCE, omega=OMEGA,
+            controller.pursue(self.angle, drive[3:], weight=drive_weights[3:], tolerance=ANGLE_TOLERANCE, omega=OMEGA,
                               max_speed=2.0 * MAX_ANGLE_SPEED)
         for task, value, weight in self.keep:
             controller.pursue(task, value, weight=weight, tolerance=0.05, max_speed=0.8)
