@@ -2,13 +2,14 @@
 
 import numpy as np
 import pytest
+from scipy.spatial.transform import Rotation
 
 from tutelage.kinematics.tasks import Position
 from tutelage.description.robot import builtin_humanoid
 from tutelage.kinematics.tree import WORLD
 from tutelage.architecture.session import table_element
 from tutelage.memory.pom import PersistentObjectMemory, TutorState, confidence
-from tutelage.scenarios.scene import stacking_scene
+from tutelage.scenarios.scene import attention_scene, stacking_scene
 
 
 def _pose(x, y, z):
@@ -185,3 +186,20 @@ def test_an_object_the_robot_holds_is_not_carried_by_the_tutor(pom: PersistentOb
     pom.carried_by_tutor("red", "right", 0.2)
     assert pom.carrier("red") is None
     np.testing.assert_allclose(pom.pose("red"), before)
+
+
+def test_an_axisymmetric_object_is_kept_without_spin_and_a_box_with_its_yaw():
+    memory = PersistentObjectMemory(builtin_humanoid(), known_objects=attention_scene(0).objects)
+    yawed = _pose(0.45, 0.2, 0.72)
+    yawed[:3, :3] = Rotation.from_euler("z", 70, degrees=True).as_matrix()
+    memory.observe("red", yawed, 0.0)
+    memory.observe("blue", yawed, 0.0)
+    np.testing.assert_allclose(memory.pose("red")[:3, :3], np.eye(3), atol=1e-12)
+    np.testing.assert_allclose(memory.pose("blue")[:3, :3], yawed[:3, :3])
+
+    tilted = _pose(0.45, 0.2, 0.9)
+    tilted[:3, :3] = (Rotation.from_euler("y", 130, degrees=True) * Rotation.from_euler("z", -40, degrees=True)).as_matrix()
+    memory.observe("red", tilted, 1.0)
+    kept = memory.pose("red")[:3, :3]
+    np.testing.assert_allclose(kept[:, 2], tilted[:3, 2], atol=1e-12)  # its axis as observed
+    np.testing.assert_allclose(kept, Rotation.from_euler("y", 130, degrees=True).as_matrix(), atol=1e-12)  # no spin

@@ -92,6 +92,9 @@ class ObjectDescription:
         feature_points: "top", "center", "bottom" -> point in the object frame, (3,).
         grasp: the side grasp, or None if the object cannot be grasped.
         container: True if the object is hollow and can hold poured material.
+        axisymmetric: True if a turn about its z axis maps the object onto itself: its
+            spin about that axis is then not a property of the object (nothing can
+            observe it), and the robot's memory keeps its frame without one.
     """
 
     name: str
@@ -102,6 +105,7 @@ class ObjectDescription:
     feature_points: dict[str, np.ndarray]
     grasp: SideGrasp | None
     container: bool = False
+    axisymmetric: bool = False
     _proxy: Part | None = field(default=None, repr=False)
 
     def feature_point(self, name: str) -> np.ndarray:
@@ -205,6 +209,7 @@ def cylinder(name: str, radius: float, height: float, rgba: tuple[float, ...], m
         mass=mass,
         feature_points=_features((0, 0, height), (0, 0, height / 2.0)),
         grasp=SideGrasp(height=0.6 * height, radius=radius),
+        axisymmetric=True,
     )
 
 
@@ -234,6 +239,7 @@ def candle(name: str = "candle", radius: float = 0.014, height: float = 0.12, ma
         mass=mass,
         feature_points=body.feature_points,
         grasp=body.grasp,
+        axisymmetric=True,
         _proxy=body.parts[0],
     )
 
@@ -285,6 +291,7 @@ def glass(name: str = "glass", radius: float = 0.035, height: float = 0.10,
         feature_points=_features((0, 0, height), (0, 0, height / 2.0)),
         grasp=SideGrasp(height=height / 2.0, radius=radius),
         container=True,
+        axisymmetric=True,
     )
 
 
@@ -317,6 +324,7 @@ def bottle(name: str = "bottle", radius: float = 0.033, rgba: tuple[float, ...] 
         feature_points=_features((0, 0, mouth), (0, 0, mouth / 2.0)),
         grasp=SideGrasp(height=0.07, radius=radius),
         container=True,
+        axisymmetric=True,
     )
 
 

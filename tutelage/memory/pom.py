@@ -25,6 +25,7 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
+from scipy.spatial.transform import Rotation
 
 from tutelage.description.objects import FEATURE_POINTS, ObjectDescription, Part
 from tutelage.description.robot import RobotDescription
@@ -37,6 +38,24 @@ GRIP_RISE = 0.01
 """[m] a covering tutor hand that rises this far above its lowest point has gripped what it covers."""
 MISS_GAP = 0.25
 """Misses further apart than this [s] are separate stretches (a sensor saw it covered in between)."""
+
+
+def without_spin(pose: np.ndarray) -> np.ndarray:
+    """`pose` (4, 4) with its rotation reduced to the shortest turn taking the world's z axis onto its own.
+
+    That is the frame an object symmetric about its z axis has: its axis as observed,
+    no spin about it. Upright, it is the world's orientation.
+    """
+    z = pose[:3, 2]
+    axis = np.cross([0.0, 0.0, 1.0], z)
+    sin, cos = float(np.linalg.norm(axis)), float(z[2])
+    if sin > 1e-12:
+        turn = axis / sin * math.atan2(sin, cos)
+    else:
+        turn = np.array([math.pi if cos < 0.0 else 0.0, 0.0, 0.0])  # upright, or upside down: half a turn about x
+    out = pose.copy()
+    out[:3, :3] = Rotation.from_rotvec(turn).as_matrix()
+    return out
 
 
 def confidence(age: float, a: float = -2.0, b: float = 15.0) -> float:
@@ -163,9 +182,14 @@ class PersistentObjectMemory:
 
         A new object enters the tree under the world frame, with its feature points. A
         known object keeps its parent (world, a hand or another object) and takes the
-        observed pose relative to it.
+        observed pose relative to it. An axisymmetric object's spin is dropped
+        (`without_spin`): a marker stuck on a glass at any angle, or a camera, reports a
+        spin the glass does not have, and a relation expressed in its frame would turn
+        with it.
         """
         self.time = max(self.time, time)
+        if self._known(name).axisymmetric:
+            pose = without_spin(pose)
         if name not in self.objects:
             description = self._known(name)
             self.tree.add(name, WORLD, pose)

@@ -158,6 +158,8 @@ class TutorView(Protocol):
 
     def shoulder(self, side: str) -> np.ndarray: ...
 
+    def hand_half_width(self, side: str) -> float: ...
+
     def hidden_place(self, side: str) -> np.ndarray: ...
 
     def base_position(self) -> np.ndarray: ...
@@ -279,16 +281,22 @@ def _palm_down(view: TutorView, obj: str, side: str) -> Aligned:
     return Aligned(tuple(map(tuple, np.column_stack([np.cross(y, z), y, z]))))
 
 
+HAND_CLEARANCE = 0.01
+"""How high above the table top [m] a level hand's lower edge stays while it holds a container from the side."""
+
+
 def _reach_and_grasp(view: TutorView, obj: str, side: str, style: Style) -> list[Keyframe]:
     """Keyframes bringing the hand to `obj` and taking hold of it.
 
-    Containers are held from the side, at their grasp height, fingers level (so that
-    they can be tilted); anything else from above, palm down on its top.
+    Containers are held from the side, fingers level (so that they can be tilted), at
+    their grasp height or, on a low one, high enough that the hand's lower edge stays
+    `HAND_CLEARANCE` above the table; anything else from above, palm down on its top.
     """
     description = view.object_description(obj)
     if description.container:
         direction, fingers = _approach(view, obj, side, style)
         height = description.grasp.height if description.grasp else 0.6 * description.height
+        height = min(max(height, view.hand_half_width(side) + HAND_CLEARANCE), description.height)
         centre = view.object_position(obj) + view.object_rotation(obj) @ np.array([0.0, 0.0, height])
         palm = centre + direction * (description.proxy.shape.size[0] + 0.035)
         approach, orientation = palm + direction * 0.08 + [0.0, 0.0, 0.04], Level(tuple(fingers))

@@ -15,6 +15,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
+import mujoco
 import numpy as np
 from scipy.spatial.transform import Rotation, Slerp
 
@@ -73,6 +74,12 @@ class WorldView:
 
     def shoulder(self, side: str) -> np.ndarray:
         return self.body.shoulder(side)
+
+    def hand_half_width(self, side: str) -> float:
+        """Half the width [m] of the hand on `side`, across the palm (its box's local x half-size)."""
+        tutor = self.world.tutor
+        geom = mujoco.mj_name2id(self.world.model, mujoco.mjtObj.mjOBJ_GEOM, tutor.world_prefix + tutor.arm(side).hand_body)
+        return float(self.world.model.geom_size[geom][0])
 
     def hidden_place(self, side: str) -> np.ndarray:
         """Beside the tutor's hip, as low as the arm reaches: below the table's edge as the

@@ -127,6 +127,11 @@
     <exclude body1="chest" body2="l_upper_arm"/>
     <exclude body1="chest" body2="r_upper_arm"/>
     <exclude body1="chest" body2="head"/>
+    <!-- The chest capsule is deeper than a chest: a forearm reaching across the body in
+         front of it slides along a real chest, but would catch on the capsule (the
+         tutor's IK knows nothing of self-contact). -->
+    <exclude body1="chest" body2="l_forearm"/>
+    <exclude body1="chest" body2="r_forearm"/>
     <exclude body1="l_shoulder_pitch_link" body2="l_upper_arm"/>
     <exclude body1="r_shoulder_pitch_link" body2="r_upper_arm"/>
     <exclude body1="l_upper_arm" body2="l_forearm"/>
