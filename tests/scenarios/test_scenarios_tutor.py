@@ -155,6 +155,20 @@ def test_the_tutor_pours_grains_from_the_bottle_into_the_glass(seed):
     assert world.grains_in("bottle") == 0 and world.grains_in("glass") >= 9, "9 or more of the 10 grains are in the glass"
 
 
+def test_the_tutor_takes_a_low_glass_high_enough_that_its_hand_clears_the_table():
+    """The pouring lesson's low glass is 7 cm tall: held at half its height, the level hand's
+    8 cm wide edge would scrape the table and catch on it."""
+    world = World(builtin_humanoid(), load_script(SHIPPED_SCRIPTS / "pouring.toml", 6).scene, tutor=builtin_tutor())
+    tutor = ScriptedTutor(world, [g.Shake("low", seconds=1.0)], seed=6)
+    lifted = 0.0
+    while not tutor.done and world.time < 20:
+        tutor.step(world.time)
+        world.step()
+        assert not world.in_contact("tutor_l_hand", "table"), f"the hand touches the table at {world.time:.2f} s"
+        lifted = max(lifted, world.object_pose("low").position[2] - world.scene.table.height)
+    assert lifted > 0.05, "the glass was taken up and shaken"
+
+
 def test_the_world_refills_a_container_for_the_next_demonstration_and_says_so():
     world = World(builtin_humanoid(), pouring_scene(0), tutor=builtin_tutor())
     m, d = world.model, world.data
