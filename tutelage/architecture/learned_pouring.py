@@ -44,15 +44,16 @@ MAX_TIME = 600.0
 
 
 def with_other_objects(scene: SceneDescription, seed: int) -> SceneDescription:
-    """The lesson's scene with the flask added far on the robot's left and the bowl ahead of the bottle.
+    """The lesson's scene with the flask added far on the robot's left and the bowl before the bottle.
 
     Where the tutor can take hold of them from its side of the table, and neither is in
-    the way of the tutor's hands or the lesson's pours (the flask 26 cm from the bottle:
-    the tutor's right hand comes to the bottle from that side).
+    the way of the tutor's arms: the bowl on the robot's side of the bottle, where no
+    hand of the tutor passes (they reach the bottle from their own side); the flask
+    where the arm that shakes it does not pass over the bowl.
     """
     regions = {name: Region((p.x, p.x), (p.y, p.y)) for name, p in scene.placements.items()}
-    regions["flask"] = Region((0.46, 0.48), (0.39, 0.41))
-    regions["bowl"] = Region((0.61, 0.63), (0.13, 0.15))
+    regions["flask"] = Region((0.45, 0.47), (0.41, 0.43))
+    regions["bowl"] = Region((0.27, 0.29), (0.21, 0.23))
     objects = [*scene.objects.values(), bottle("flask", radius=0.03, height=0.17, rgba=(0.55, 0.35, 0.15, 1.0)),
                glass("bowl", radius=0.045, height=0.09, rgba=(0.85, 0.85, 0.55, 1.0))]
     placed = place(objects, regions, seed, scene.table, min_gap=0.0)
