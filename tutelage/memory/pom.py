@@ -188,10 +188,10 @@ class PersistentObjectMemory:
         with it.
         """
         self.time = max(self.time, time)
-        if self._known(name).axisymmetric:
+        description = self._known(name)
+        if description.axisymmetric:
             pose = without_spin(pose)
         if name not in self.objects:
-            description = self._known(name)
             self.tree.add(name, WORLD, pose)
             for feature in FEATURE_POINTS:
                 local = np.eye(4)
