@@ -3,10 +3,11 @@
 import numpy as np
 import pytest
 
+from tutelage.description.objects import bottle, glass
 from tutelage.description.robot import builtin_humanoid
 from tutelage.description.tutor import builtin_tutor
 from tutelage.scenarios import gestures as g
-from tutelage.scenarios.scene import attention_scene, pouring_scene, stacking_scene
+from tutelage.scenarios.scene import Region, attention_scene, place, pouring_scene, stacking_scene
 from tutelage.scenarios.tutor import ScriptedTutor, TutorError
 from tutelage.scenarios.tutor_script import SHIPPED_SCRIPTS, ScriptError, TutorScript, load_script, script_from_dict
 from tutelage.scenarios.world import World, grain_name
@@ -139,6 +140,7 @@ def test_the_tutor_pours_grains_from_the_bottle_into_the_glass(seed):
     while not tutor.done and world.time < 30:
         tutor.step(world.time)
         world.step()
+        assert not world.in_contact("tutor_r_hand", "l_hand"), f"the tutor's hand touches the robot's at {world.time:.2f} s"
         rotation = world.object_pose("bottle").rotation
         tilt = np.degrees(np.arccos(np.clip(rotation[2, 2], -1.0, 1.0)))
         offset = world.feature_point("bottle", "top") - world.feature_point("glass", "top")
@@ -167,6 +169,25 @@ def test_the_tutor_takes_a_low_glass_high_enough_that_its_hand_clears_the_table(
         assert not world.in_contact("tutor_l_hand", "table"), f"the hand touches the table at {world.time:.2f} s"
         lifted = max(lifted, world.object_pose("low").position[2] - world.scene.table.height)
     assert lifted > 0.05, "the glass was taken up and shaken"
+
+
+def test_the_tutor_passes_over_a_tall_object_in_its_way_and_leaves_a_tall_one_standing():
+    """The way of the tutor's right hand to the bowl passes the 17 cm flask: it goes over it.
+    Shaken itself, the slender flask is let go of, drawn back from and left standing."""
+    flask, bowl = bottle("flask", radius=0.03, height=0.17), glass("bowl", radius=0.045, height=0.09)
+    regions = {"flask": Region((0.46, 0.46), (0.42, 0.42)), "bowl": Region((0.28, 0.28), (0.22, 0.22))}
+    world = World(builtin_humanoid(), place([flask, bowl], regions, 1, contents={"flask": 10}), tutor=builtin_tutor())
+    tutor = ScriptedTutor(world, [g.Shake("bowl", seconds=1.0), g.Shake("flask", seconds=1.0)], seed=1)
+    while not tutor.done and world.time < 40:
+        tutor.step(world.time)
+        world.step()
+        if tutor.timeline[-1].index == 0:
+            assert not world.in_contact("tutor_r_hand", "flask"), f"the hand hits the flask at {world.time:.2f} s"
+    assert tutor.done
+    for _ in range(250):
+        world.step()
+    assert world.object_pose("flask").rotation[2, 2] > np.cos(np.radians(5)), "the flask stands"
+    assert world.grains_in("flask") == 10
 
 
 def test_the_world_refills_a_container_for_the_next_demonstration_and_says_so():

@@ -82,6 +82,12 @@ class Hold:
 
 
 @dataclass(frozen=True)
+class AsTaken:
+    """The hand turns back to the orientation it had when it took hold of what it holds, which then
+    stands as it stood, turned as it was."""
+
+
+@dataclass(frozen=True)
 class Tilted:
     """The held object's axis (its z) turned from upright by `angle` [rad] about the world `axis` (3,)
     (to pour); its spin about its own axis is left to the arm."""
@@ -90,7 +96,7 @@ class Tilted:
     angle: float
 
 
-HandOrientation = Free | Level | Aligned | Hold | Tilted
+HandOrientation = Free | Level | Aligned | Hold | AsTaken | Tilted
 
 
 @dataclass(frozen=True)
@@ -170,6 +176,8 @@ class TutorView(Protocol):
 
     def objects(self) -> list[str]: ...
 
+    def robot_hands(self) -> list[np.ndarray]: ...
+
 
 @dataclass(frozen=True)
 class Style:
@@ -243,7 +251,8 @@ def _approach(view: TutorView, obj: str, side: str, style: Style) -> tuple[np.nd
     by the style's jitter, fingers across that direction and away from the tutor. Among
     the directions within 100 degrees of that and not from the robot's side, it takes
     the nearest one for which the whole hand (palm and fingers) keeps clear of every
-    other object on the table along its approach.
+    other object on the table along its approach, and of the robot's hands too if one
+    does (they hover above the table, where a hand that lifts an object may meet them).
     """
     centre = view.object_position(obj)
     towards = view.base_position() - centre
@@ -251,7 +260,7 @@ def _approach(view: TutorView, obj: str, side: str, style: Style) -> tuple[np.nd
     towards /= np.linalg.norm(towards)
     preferred = np.array([0.0, 1.0 if side == "right" else -1.0, 0.0]) + 0.4 * towards
     radius = view.object_description(obj).proxy.shape.size[0]
-    others = [view.object_position(n) for n in view.objects() if n != obj]
+    candidates = []
     for turn in sorted(np.radians(np.arange(-100, 101, 10)), key=abs):
         c, s = math.cos(style.approach + turn), math.sin(style.approach + turn)
         direction = np.array([c * preferred[0] - s * preferred[1], s * preferred[0] + c * preferred[1], 0.0])
@@ -260,13 +269,13 @@ def _approach(view: TutorView, obj: str, side: str, style: Style) -> tuple[np.nd
             continue  # not from the robot's side of the table: too far for the tutor
         across = np.cross([0.0, 0.0, 1.0], direction)
         fingers = across if across @ -towards > 0 or (abs(across @ towards) < 1e-3 and side == "left") else -across
-        hand = [
-            centre + direction * (radius + 0.035 + d) + fingers * f
-            for d in (0.0, 0.04, 0.08)
-            for f in (-0.06, 0.0, 0.08)
-        ]
-        if all(np.hypot(*(p - o)[:2]) > 0.07 for p in hand for o in others):
-            return direction, fingers
+        hand = [centre + direction * (radius + 0.035 + d) + fingers * f for d in (0.0, 0.04, 0.08) for f in (-0.06, 0.0, 0.08)]
+        candidates.append((direction, fingers, hand))
+    objects = [view.object_position(n) for n in view.objects() if n != obj]
+    for others in (objects + view.robot_hands(), objects):
+        for direction, fingers, hand in candidates:
+            if all(np.hypot(*(p - o)[:2]) > 0.07 for p in hand for o in others):
+                return direction, fingers
     raise ValueError(f"no free side to reach {obj!r} from: other objects are in the way")
 
 
@@ -285,8 +294,9 @@ HAND_CLEARANCE = 0.01
 """How high above the table top [m] a level hand's lower edge stays while it holds a container from the side."""
 
 
-def _reach_and_grasp(view: TutorView, obj: str, side: str, style: Style) -> list[Keyframe]:
-    """Keyframes bringing the hand to `obj` and taking hold of it.
+def _grasp(view: TutorView, obj: str, side: str, style: Style) -> tuple[np.ndarray, np.ndarray, HandOrientation]:
+    """Where the palm on `side` takes hold of `obj` and where it comes down to it from (world, (3,)
+    each), and how the hand is turned.
 
     Containers are held from the side, fingers level (so that they can be tilted), at
     their grasp height or, on a low one, high enough that the hand's lower edge stays
@@ -299,11 +309,15 @@ def _reach_and_grasp(view: TutorView, obj: str, side: str, style: Style) -> list
         height = min(max(height, view.hand_half_width(side) + HAND_CLEARANCE), description.height)
         centre = view.object_position(obj) + view.object_rotation(obj) @ np.array([0.0, 0.0, height])
         palm = centre + direction * (description.proxy.shape.size[0] + 0.035)
-        approach, orientation = palm + direction * 0.08 + [0.0, 0.0, 0.04], Level(tuple(fingers))
-    else:
-        palm = _top_of(view, obj) + [style.offset[0], style.offset[1], 0.027]
-        approach, orientation = palm + [0.0, 0.0, 0.08], _palm_down(view, obj, side)
-    return _from_rest(view, side, style) + [
+        return palm, palm + direction * 0.08 + [0.0, 0.0, 0.04], Level(tuple(fingers))
+    palm = _top_of(view, obj) + [style.offset[0], style.offset[1], 0.027]
+    return palm, palm + [0.0, 0.0, 0.08], _palm_down(view, obj, side)
+
+
+def _reach_and_grasp(view: TutorView, obj: str, side: str, style: Style) -> list[Keyframe]:
+    """Keyframes bringing the hand to `obj` (over anything in the way) and taking hold of it (`_grasp`)."""
+    palm, approach, orientation = _grasp(view, obj, side, style)
+    return _from_rest(view, side, style) + _over_the_way(view, side, approach, orientation, obj, style) + [
         Keyframe(style.time(1.0), head=_head_for(view, approach), hands={side: approach}, orientations={side: orientation}),
         Keyframe(style.time(0.5), hands={side: palm}),
         Keyframe(0.25, events=(Grasp(side, obj),), orientations={side: Hold()}),
@@ -324,6 +338,50 @@ def _carry(view: TutorView, side: str, start: np.ndarray, goal: np.ndarray, styl
 
 CLEARANCE = 0.17
 """How high above the table top [m] a hand passes over the table's edge."""
+HAND_REACH = 0.09
+"""How far [m] a tutor's hand (palm and fingers) reaches from its palm centre, whichever way it is turned."""
+PASS_OVER = 0.01
+"""How far [m] a hand passing an object stays clear of it, beyond `HAND_REACH`."""
+
+
+def _way_over(view: TutorView, start: np.ndarray, goal: np.ndarray, ignore: tuple[str, ...] = ()) -> float | None:
+    """The height [m] at which a hand travelling from `start` to `goal` (palm, world, (3,) each)
+    passes over every object on the table its straight way would touch, or None if it touches none.
+
+    An object is in the way where the way comes within `HAND_REACH` + `PASS_OVER` of its side
+    and lower than that above its top; objects in `ignore` are not.
+    """
+    way = (goal - start)[:2]
+    length = float(way @ way)
+    height = None
+    for name in view.objects():
+        if name in ignore:
+            continue
+        centre = view.object_position(name)
+        s = min(max(float((centre - start)[:2] @ way) / length, 0.0), 1.0) if length > 0.0 else 0.0
+        passing = start + s * (goal - start)
+        gap = math.hypot(*(passing - centre)[:2]) - view.object_description(name).proxy.shape.size[0]
+        over = _top_of(view, name)[2] + HAND_REACH + PASS_OVER
+        if gap < HAND_REACH + PASS_OVER and passing[2] < over:
+            height = over if height is None else max(height, over)
+    return height
+
+
+def _over_the_way(
+    view: TutorView, side: str, goal: np.ndarray, orientation: HandOrientation, ignore: str, style: Style
+) -> list[Keyframe]:
+    """A keyframe taking the hand on `side`, turned to `orientation`, over the objects on its
+    straight way to `goal` (palm, world, (3,)) and to straight above it; none if the way is clear.
+
+    The way starts where the hand is headed, or over the table's edge if it rests below it.
+    """
+    start = view.hand(side)
+    start[2] = max(start[2], view.table_height + CLEARANCE)
+    height = _way_over(view, start, goal, (ignore,))
+    if height is None:
+        return []
+    above = np.array([goal[0], goal[1], height])
+    return [Keyframe(style.time(1.0), head=_head_for(view, above), hands={side: above}, orientations={side: orientation})]
 
 
 def _from_rest(view: TutorView, side: str, style: Style) -> list[Keyframe]:
@@ -333,23 +391,52 @@ def _from_rest(view: TutorView, side: str, style: Style) -> list[Keyframe]:
     return [Keyframe(style.time(0.5), hands={side: Above(view.table_height + CLEARANCE)})]
 
 
-def _to_rest(view: TutorView, sides: tuple[str, ...], style: Style) -> list[Keyframe]:
-    """Bring hands straight up clear of the objects, back over the table's edge and down to rest."""
+def _to_rest(
+    view: TutorView, sides: tuple[str, ...], style: Style, start: dict[str, np.ndarray] | None = None,
+    ignore: tuple[str, ...] = (),
+) -> list[Keyframe]:
+    """Bring hands straight up clear of the objects, back over the table's edge and down to rest.
+
+    A hand going back from `start` (its palm, world, (3,); by default where it is headed
+    now) passes over the objects on its way, but those in `ignore`.
+    """
     head, hands = view.rest()
     clear = view.table_height + CLEARANCE
-    over = {side: hands[side] + [0.0, 0.0, clear - hands[side][2]] for side in sides}
+    heights = {}
+    for side in sides:
+        origin = (start or {}).get(side, view.hand(side)).copy()
+        origin[2] = max(origin[2], clear)
+        over = hands[side] + [0.0, 0.0, origin[2] - hands[side][2]]
+        heights[side] = max(clear, _way_over(view, origin, over, ignore) or clear)
     return [
-        Keyframe(style.time(0.4), hands={side: Above(clear) for side in sides}),
-        Keyframe(style.time(0.6), hands=over, orientations={side: Free() for side in sides}),
+        Keyframe(style.time(0.4), hands={side: Above(heights[side]) for side in sides}),
+        Keyframe(
+            style.time(0.6), hands={side: hands[side] + [0.0, 0.0, heights[side] - hands[side][2]] for side in sides},
+            orientations={side: Free() for side in sides},
+        ),
         Keyframe(style.time(0.5), head=head, hands={side: hands[side] for side in sides}),
     ]
 
 
-def _let_go_and_rest(view: TutorView, side: str, style: Style) -> list[Keyframe]:
-    """Hold still a moment (the arm catches up), let go, and return to rest."""
+WITHDRAW = 0.05
+"""How far [m] a hand that held an object from the side draws back from it after letting go, before it rises."""
+
+
+def _let_go_and_rest(view: TutorView, side: str, obj: str, at: np.ndarray, palm: np.ndarray, style: Style) -> list[Keyframe]:
+    """Hold still a moment (the arm catches up), let go of `obj` standing at `at` (its frame, world,
+    (3,)) with the palm at `palm` (world, (3,)), draw back from its side, rise clear of its top,
+    and return to rest."""
     settle, let_go = Keyframe(0.35), Keyframe(0.2, events=(Release(side),))
-    up = Keyframe(style.time(0.4), hands={side: Above(by=0.1)}, orientations={side: Level()})
-    return [settle, let_go, up] + _to_rest(view, (side,), style)
+    frames = [settle, let_go]
+    beside = np.array([palm[0] - at[0], palm[1] - at[1], 0.0])
+    if np.linalg.norm(beside) > 0.02:  # held from the side: rising straight up would drag it along
+        palm = palm + WITHDRAW * beside / np.linalg.norm(beside)
+        frames.append(Keyframe(style.time(0.3), hands={side: palm}, orientations={side: Level()}))
+    top = at[2] + _top_of(view, obj)[2] - view.object_position(obj)[2]
+    clear = Above(top + HAND_REACH + PASS_OVER, by=0.1)
+    frames.append(Keyframe(style.time(0.4), hands={side: clear}, orientations={side: Level()}))
+    palm = palm + [0.0, 0.0, max(0.1, clear.z - palm[2])]
+    return frames + _to_rest(view, (side,), style, {side: palm}, (obj,))
 
 
 def _head_for(view: TutorView, hand: np.ndarray) -> np.ndarray:
@@ -410,14 +497,13 @@ class Tap(Gesture):
         centre = view.object_position(self.object) + [0.0, 0.0, 0.5 * description.height]
         touch = centre + direction * (description.proxy.shape.size[0] + 0.015)
         away = touch + direction * 0.07
-        frames = _from_rest(view, side, style)
-        frames.append(
-            Keyframe(style.time(1.0), head=_head_for(view, away), hands={side: away}, orientations={side: Level(tuple(fingers))})
-        )
+        level = Level(tuple(fingers))
+        frames = _from_rest(view, side, style) + _over_the_way(view, side, away, level, self.object, style)
+        frames.append(Keyframe(style.time(1.0), head=_head_for(view, away), hands={side: away}, orientations={side: level}))
         for k in range(1, self.times + 1):
             push = touch - direction * 0.015 * k  # each tap pushes the object about a centimetre further
             frames += [Keyframe(style.time(0.35), hands={side: push}), Keyframe(style.time(0.3), hands={side: away})]
-        return frames + _to_rest(view, (side,), style)
+        return frames + _to_rest(view, (side,), style, {side: away}, (self.object,))
 
 
 @dataclass
@@ -439,7 +525,8 @@ class Shake(Gesture):
         for i in range(strokes):
             frames.append(Keyframe(0.2, hands={side: up + sideways * (0.04 if i % 2 == 0 else -0.04)}))
         frames += [Keyframe(0.3, hands={side: up}), Keyframe(style.time(0.6), hands={side: home + [0.0, 0.0, 0.003]})]
-        return frames + _let_go_and_rest(view, side, style)
+        palm = _grasp(view, self.object, side, style)[0]
+        return frames + _let_go_and_rest(view, side, self.object, home, palm, style)
 
 
 @dataclass
@@ -460,7 +547,7 @@ class Point(Gesture):
         return (
             _from_rest(view, side, style)
             + [Keyframe(style.time(1.0), hands={side: hand}), Keyframe(self.seconds, hands={side: hand})]
-            + _to_rest(view, (side,), style)
+            + _to_rest(view, (side,), style, {side: hand})
         )
 
 
@@ -500,7 +587,8 @@ class Show(Gesture):
         edge = _over_edge(view, view.object_position(self.object))
         goal = _table_point(view, self.at) + [0.0, 0.0, 0.003]
         up = Keyframe(style.time(0.7), hands={side: edge})
-        return [up] + _carry(view, side, edge, goal, style) + _let_go_and_rest(view, side, style)
+        # Held from above (what the tutor hides are blocks): the palm lets go over `goal`.
+        return [up] + _carry(view, side, edge, goal, style) + _let_go_and_rest(view, side, self.object, goal, goal, style)
 
 
 @dataclass
@@ -519,7 +607,8 @@ class PickAndPlace(Gesture):
         goal = support + [style.offset[0], style.offset[1], 0.003]
         start = view.object_position(self.object)
         frames = _reach_and_grasp(view, self.object, side, style)
-        return frames + _carry(view, side, start, goal, style) + _let_go_and_rest(view, side, style)
+        palm = _grasp(view, self.object, side, style)[0] + goal - start
+        return frames + _carry(view, side, start, goal, style) + _let_go_and_rest(view, side, self.object, goal, palm, style)
 
 
 @dataclass
@@ -566,8 +655,9 @@ class Pour(Gesture):
     """The tilt [deg] up to which the container is tipped quickly (the contents stay inside)."""
     TRICKLE_DEG_S = 15.0
     """Mean tilting speed [deg/s] beyond `TRICKLE_FROM_DEG`."""
-    CLEARANCE = 0.01
-    """How far [m] the container's lowest edge stays above the mouth's pouring height while it tilts."""
+    CLEARANCE = 0.03
+    """How far [m] the container's lowest edge stays above the mouth's pouring height while it tilts: with
+    room for the arm's lag when it tips the container back quickly, its bottom over the other's rim."""
 
     def plan(self, view: TutorView, style: Style) -> list[Keyframe]:
         side = self.hand_for(view, self.object)
@@ -603,10 +693,14 @@ class Pour(Gesture):
         frames.append(Keyframe(self.seconds, hands={side: mouth_at(math.radians(self.tilt_deg))}))
         frames.append(tilt(self.tilt_deg, 0.0, style.time(1.0)))
         # Back by its bottom: carried by its mouth, a container lands as far off its place as
-        # the wrist leaves it tilted (4 degrees: 1.5 cm), and drifts away pour by pour.
+        # the wrist leaves it tilted (4 degrees: 1.5 cm), and drifts away pour by pour. And
+        # turned as it was taken: tilting leaves its spin to the arm, which may have brought
+        # the hand round to a side where the robot's hands are.
         back = _carry(view, side, mouth_at(0.0) - mouth, home + [0.0, 0.0, 0.003], style)
         back[0].points[side] = np.zeros(3)
-        return frames + back + _let_go_and_rest(view, side, style)
+        back[0].orientations[side] = AsTaken()
+        palm = _grasp(view, self.object, side, style)[0]
+        return frames + back + _let_go_and_rest(view, side, self.object, home, palm, style)
 
 
 @dataclass

@@ -23,6 +23,7 @@ from tutelage.description.objects import ObjectDescription
 from tutelage.scenarios.gestures import (
     Above,
     Aligned,
+    AsTaken,
     Fill,
     Free,
     Gesture,
@@ -98,6 +99,12 @@ class WorldView:
         """Where the hand on `side` is headed now (its current palm target)."""
         return self.targets.hands[side].copy()
 
+    def robot_hands(self) -> list[np.ndarray]:
+        """The centres of the robot's hand geoms (palms and fingers, world, (3,) each): the tutor keeps its own hands off them."""
+        m, d = self.world.model, self.world.data
+        bodies = {mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, hand.body) for hand in self.world.robot.hands.values()}
+        return [d.geom_xpos[g].copy() for g in range(m.ngeom) if m.geom_bodyid[g] in bodies]
+
     def objects(self) -> list[str]:
         """The objects on or above the table (not those hidden in the tutor's hand)."""
         return [n for n in self.world.scene.objects if self.holder(n) is None and self.object_position(n)[2] > self.table_height - 0.05]
@@ -141,6 +148,7 @@ class ScriptedTutor:
         self._frames: list[Keyframe] = []
         self._frame_start = 0.0
         self._from = self.targets.copy()
+        self._taken: dict[str, np.ndarray] = {}  # by side: the palm's world rotation (3, 3) when it took hold
 
     @property
     def done(self) -> bool:
@@ -222,7 +230,7 @@ class ScriptedTutor:
             targets.level_hands[side] = None if mode.fingers is None else np.asarray(mode.fingers)
         if isinstance(mode, (Free, Level)):
             targets.hand_rotations.pop(side, None)
-        elif isinstance(mode, Aligned):
+        elif isinstance(mode, (Aligned, AsTaken)):
             targets.hand_rotations[side] = self.body.palm_rotation(side)
         elif isinstance(mode, Hold):
             targets.hand_rotations[side] = self.body.palm_rotation(side)
@@ -237,8 +245,9 @@ class ScriptedTutor:
             else:
                 self.targets.hands[side] = self._from.hands[side] + s * (goal - self._from.hands[side])
         for side, mode in frame.orientations.items():
-            if isinstance(mode, Aligned):
-                ends = Rotation.from_matrix(np.stack([self._from.hand_rotations[side], np.array(mode.rotation)]))
+            if isinstance(mode, (Aligned, AsTaken)):
+                goal = np.array(mode.rotation) if isinstance(mode, Aligned) else self._taken[side]
+                ends = Rotation.from_matrix(np.stack([self._from.hand_rotations[side], goal]))
                 self.targets.hand_rotations[side] = Slerp([0.0, 1.0], ends)(s).as_matrix()
             elif isinstance(mode, Tilted):
                 start = self._from.held_axes[side]
@@ -268,6 +277,7 @@ class ScriptedTutor:
                     world.tutor_grasp(event.side, event.obj)
                     palm = world.tutor_site_pose(self.body.description.arm(event.side).palm).matrix()
                     self.body.hold(event.side, palm, world.object_pose(event.obj).matrix())
+                    self._taken[event.side] = self.body.palm_rotation(event.side)
                 elif isinstance(event, Release):
                     world.tutor_release(event.side)
                     self.body.release(event.side)
