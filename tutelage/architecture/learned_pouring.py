@@ -44,16 +44,17 @@ MAX_TIME = 600.0
 
 
 def with_other_objects(scene: SceneDescription, seed: int) -> SceneDescription:
-    """The lesson's scene with the flask added far on the robot's left and the bowl before the bottle.
+    """The lesson's scene with the flask added far on the robot's left and the bowl between it and the tutor.
 
-    Where the tutor can take hold of them from its side of the table, and neither is in
-    the way of the tutor's arms: the bowl on the robot's side of the bottle, where no
-    hand of the tutor passes (they reach the bottle from their own side); the flask
-    where the arm that shakes it does not pass over the bowl.
+    Where the tutor can take hold of each from its side of the table with nothing in the
+    way of its hand, away from the robot's hands (which hover above the table's near
+    edge, over the bottle's side) and from the paths of the lesson's pours. The bowl,
+    the lower one, stands on the tutor's side: the forearm that reaches for the flask
+    passes over it, where the other way round it would sweep the flask over.
     """
     regions = {name: Region((p.x, p.x), (p.y, p.y)) for name, p in scene.placements.items()}
-    regions["flask"] = Region((0.45, 0.47), (0.41, 0.43))
-    regions["bowl"] = Region((0.27, 0.29), (0.21, 0.23))
+    regions["flask"] = Region((0.42, 0.44), (0.45, 0.47))
+    regions["bowl"] = Region((0.55, 0.57), (0.37, 0.39))
     objects = [*scene.objects.values(), bottle("flask", radius=0.03, height=0.17, rgba=(0.55, 0.35, 0.15, 1.0)),
                glass("bowl", radius=0.045, height=0.09, rgba=(0.85, 0.85, 0.55, 1.0))]
     placed = place(objects, regions, seed, scene.table, min_gap=0.0)
