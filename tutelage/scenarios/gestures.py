@@ -428,8 +428,8 @@ def _let_go_and_rest(view: TutorView, side: str, obj: str, at: np.ndarray, palm:
     and return to rest."""
     settle, let_go = Keyframe(0.35), Keyframe(0.2, events=(Release(side),))
     frames = [settle, let_go]
-    beside = np.array([palm[0] - at[0], palm[1] - at[1], 0.0])
-    if np.linalg.norm(beside) > 0.02:  # held from the side: rising straight up would drag it along
+    if view.object_description(obj).container:  # held from the side: rising straight up would drag it along
+        beside = np.array([palm[0] - at[0], palm[1] - at[1], 0.0])
         palm = palm + WITHDRAW * beside / np.linalg.norm(beside)
         frames.append(Keyframe(style.time(0.3), hands={side: palm}, orientations={side: Level()}))
     top = at[2] + _top_of(view, obj)[2] - view.object_position(obj)[2]
