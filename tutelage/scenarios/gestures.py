@@ -314,14 +314,15 @@ def _grasp(view: TutorView, obj: str, side: str, style: Style) -> tuple[np.ndarr
     return palm, palm + [0.0, 0.0, 0.08], _palm_down(view, obj, side)
 
 
-def _reach_and_grasp(view: TutorView, obj: str, side: str, style: Style) -> list[Keyframe]:
-    """Keyframes bringing the hand to `obj` (over anything in the way) and taking hold of it (`_grasp`)."""
+def _reach_and_grasp(view: TutorView, obj: str, side: str, style: Style) -> tuple[list[Keyframe], np.ndarray]:
+    """Keyframes bringing the hand to `obj` (over anything in the way) and taking hold of it
+    (`_grasp`), and where the palm takes hold (world, (3,))."""
     palm, approach, orientation = _grasp(view, obj, side, style)
     return _from_rest(view, side, style) + _over_the_way(view, side, approach, orientation, obj, style) + [
         Keyframe(style.time(1.0), head=_head_for(view, approach), hands={side: approach}, orientations={side: orientation}),
         Keyframe(style.time(0.5), hands={side: palm}),
         Keyframe(0.25, events=(Grasp(side, obj),), orientations={side: Hold()}),
-    ]
+    ], palm
 
 
 def _carry(view: TutorView, side: str, start: np.ndarray, goal: np.ndarray, style: Style) -> list[Keyframe]:
@@ -435,7 +436,7 @@ def _let_go_and_rest(view: TutorView, side: str, obj: str, at: np.ndarray, palm:
     top = at[2] + _top_of(view, obj)[2] - view.object_position(obj)[2]
     clear = Above(top + HAND_REACH + PASS_OVER, by=0.1)
     frames.append(Keyframe(style.time(0.4), hands={side: clear}, orientations={side: Level()}))
-    palm = palm + [0.0, 0.0, max(0.1, clear.z - palm[2])]
+    palm = np.array([palm[0], palm[1], max(clear.z, palm[2] + clear.by)])
     return frames + _to_rest(view, (side,), style, {side: palm}, (obj,))
 
 
@@ -520,12 +521,12 @@ class Shake(Gesture):
         home = view.object_position(self.object)
         up = home + [0.0, 0.0, 0.10]
         sideways = _approach(view, self.object, side, style)[1]
-        frames = _reach_and_grasp(view, self.object, side, style) + [Keyframe(style.time(0.5), hands={side: up})]
+        frames, palm = _reach_and_grasp(view, self.object, side, style)
+        frames.append(Keyframe(style.time(0.5), hands={side: up}))
         strokes = max(2, int(round(self.seconds / 0.2)))
         for i in range(strokes):
             frames.append(Keyframe(0.2, hands={side: up + sideways * (0.04 if i % 2 == 0 else -0.04)}))
         frames += [Keyframe(0.3, hands={side: up}), Keyframe(style.time(0.6), hands={side: home + [0.0, 0.0, 0.003]})]
-        palm = _grasp(view, self.object, side, style)[0]
         return frames + _let_go_and_rest(view, side, self.object, home, palm, style)
 
 
@@ -564,7 +565,7 @@ class Hide(Gesture):
         hidden = view.hidden_place(side)
         head, _ = view.rest()
         lift = view.object_position(self.object) + [0.0, 0.0, style.arc + 0.05]
-        return _reach_and_grasp(view, self.object, side, style) + [
+        return _reach_and_grasp(view, self.object, side, style)[0] + [
             Keyframe(style.time(0.6), hands={side: lift}),
             Keyframe(style.time(0.8), head=head, hands={side: _over_edge(view, hidden)}),
             Keyframe(style.time(0.7), hands={side: hidden}),
@@ -606,9 +607,9 @@ class PickAndPlace(Gesture):
         support = _top_of(view, self.onto) if self.onto is not None else _table_point(view, self.to)
         goal = support + [style.offset[0], style.offset[1], 0.003]
         start = view.object_position(self.object)
-        frames = _reach_and_grasp(view, self.object, side, style)
-        palm = _grasp(view, self.object, side, style)[0] + goal - start
-        return frames + _carry(view, side, start, goal, style) + _let_go_and_rest(view, side, self.object, goal, palm, style)
+        frames, palm = _reach_and_grasp(view, self.object, side, style)
+        back = _let_go_and_rest(view, side, self.object, goal, palm + goal - start, style)
+        return frames + _carry(view, side, start, goal, style) + back
 
 
 @dataclass
@@ -681,7 +682,7 @@ class Pour(Gesture):
             path = Through(tuple(tuple(mouth_at(start + (end - start) * k / steps)) for k in range(1, steps + 1)))
             return Keyframe(seconds, hands={side: path}, orientations={side: Tilted(axis, end)})
 
-        frames = _reach_and_grasp(view, self.object, side, style)
+        frames, palm = _reach_and_grasp(view, self.object, side, style)
         carry = _carry(view, side, home + mouth, mouth_at(0.0), style)
         carry[0].points[side] = mouth
         frames += carry
@@ -699,7 +700,6 @@ class Pour(Gesture):
         back = _carry(view, side, mouth_at(0.0) - mouth, home + [0.0, 0.0, 0.003], style)
         back[0].points[side] = np.zeros(3)
         back[0].orientations[side] = AsTaken()
-        palm = _grasp(view, self.object, side, style)[0]
         return frames + back + _let_go_and_rest(view, side, self.object, home, palm, style)
 
 

@@ -230,9 +230,7 @@ class ScriptedTutor:
             targets.level_hands[side] = None if mode.fingers is None else np.asarray(mode.fingers)
         if isinstance(mode, (Free, Level)):
             targets.hand_rotations.pop(side, None)
-        elif isinstance(mode, (Aligned, AsTaken)):
-            targets.hand_rotations[side] = self.body.palm_rotation(side)
-        elif isinstance(mode, Hold):
+        elif isinstance(mode, (Aligned, AsTaken, Hold)):
             targets.hand_rotations[side] = self.body.palm_rotation(side)
 
     def _move(self, frame: Keyframe, s: float) -> None:
