@@ -7,9 +7,14 @@ would come before `tutelage.rendering` could set `MUJOCO_GL`).
 
 import tutelage.rendering  # noqa: F401, I001
 
+import json
+from dataclasses import dataclass
+from typing import Any
+
 import numpy as np
 import pytest
 
+from tutelage import cli
 from tutelage.architecture.interactive import InteractiveSession
 from tutelage.architecture.learned_stacking import STACKING_SCRIPT, instruction, with_candle
 from tutelage.description.robot import builtin_humanoid
@@ -18,6 +23,7 @@ from tutelage.learning import learn_skill, synthetic
 from tutelage.memory.procedural import ProceduralMemory
 from tutelage.scenarios.tutor_script import load_script
 from tutelage.viewer.recorder import RunRecorder
+from tutelage.viewer.run_record import RunRecord, load_run
 
 NEW_OBJECTS = {"blocks": ("cyan", "magenta"), "candle": ("candle", "holder")}
 """The objects the instruction names, top then bottom, by object set."""
@@ -64,3 +70,23 @@ def reproduced_one_handed() -> tuple[InteractiveSession, RunRecorder]:
     reproduce(interactive, "L2.top@L1.bottom")
     recorder.finish(interactive.summary())
     return interactive, recorder
+
+
+@dataclass(frozen=True)
+class LessonRun:
+    """A learned session as a user runs it: its exit status, result and run file (loaded)."""
+
+    status: int
+    result: dict[str, Any]
+    record: RunRecord
+
+
+@pytest.fixture(scope="session")
+def short_lesson(tmp_path_factory) -> LessonRun:
+    """`tutelage run short_lesson.toml --learn stacking --result F --record R`: two demonstrations remembered,
+    the robot asks for a third, then stacks cyan onto magenta one-handed (seed 0)."""
+    folder = tmp_path_factory.mktemp("short_lesson")
+    result_file, run_file = folder / "result.json", folder / "lesson.run.npz"
+    status = cli.main(["run", "short_lesson.toml", "--learn", "stacking", "--quiet", "--result", str(result_file),
+                       "--record", str(run_file)])
+    return LessonRun(status, json.loads(result_file.read_text()), load_run(run_file))

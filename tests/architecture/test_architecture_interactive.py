@@ -5,12 +5,14 @@ the fixtures of `tests/conftest.py`; the one-handed reproduction is shared with 
 viewer's tests.
 """
 
+import numpy as np
 import pytest
 
 from tutelage.architecture.interactive import DemonstrationRecord
 from tutelage.architecture.learned_stacking import run_learned_stacking
 from tutelage.scenarios.success import check_stacking
 from tutelage.sequencing.movement_planning import PREDICTION_TOLERANCE
+from tutelage.viewer.recorder import RunRecorder
 
 STACKING_PAIR = {"L1.bottom@L2.top", "L2.top@L1.bottom"}
 
@@ -74,8 +76,15 @@ def test_a_skill_between_the_centres_misses_the_holders_cup_which_is_not_above_i
 @pytest.mark.slow
 def test_the_movement_optimised_while_the_robot_reaches_and_lifts_stacks_bimanually(instructed, reproduced):
     """Planned ahead in the worker from the state predicted after the lift, then executed (or optimised again)."""
-    interactive = reproduced(instructed("both", optimise=True), "L1.bottom@L2.top")
+    interactive = instructed("both", optimise=True)
+    recorder = RunRecorder("stacking", {"hands": "both", "movement": "optimised"})
+    interactive.session.observers.append(recorder)
+    reproduced(interactive, "L1.bottom@L2.top")
     _assert_stacked_by_the_sequence(interactive, "both", "cyan", "magenta")
+    (movement,) = recorder.record.header["movements"]
+    optimised = interactive.movement.optimised
+    np.testing.assert_allclose(movement["optimised"]["attractors"], optimised.attractors[:, :3], atol=1e-5)
+    assert movement["optimised"]["knots"] == pytest.approx(optimised.knots, abs=1e-4), "the viewer's attractor sequence"
     summary = interactive.summary()
     planning = summary["planning"]
     assert summary["optimised"] and planning["plan_s"] > 0.0

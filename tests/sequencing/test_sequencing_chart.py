@@ -10,6 +10,7 @@ from tutelage.sequencing.chart import (
     ConfigurationRecorder,
     Task,
     active_configuration,
+    chart_document,
     describe_chart,
     session_chart,
     session_chart_class,
@@ -404,3 +405,27 @@ def test_time_per_transition(memory, capsys):
     count = rounds * len(events)
     with capsys.disabled():
         print(f"\nchart: {1e6 * wall / count:.0f} us wall, {1e6 * cpu / count:.0f} us cpu per event ({count} events)")
+
+
+def test_the_recorder_logs_every_transition_with_its_event(chart):
+    clock = iter([0.0, 1.0, 2.0])
+    recorder = ConfigurationRecorder(chart, lambda: next(clock))
+    chart.dispatch(SegmentStarted(1.0))
+    chart.dispatch(SegmentEnded(2.0, 1.0, ("L1", "L2")))
+    assert recorder.transitions == [
+        {"t": 1.0, "event": "segment_started", "source": "watching", "target": "segmenting"},
+        {"t": 2.0, "event": "segment_ended", "source": "segmenting", "target": "confirm"},
+    ]
+
+
+def test_the_charts_document_nests_its_states_and_lists_its_transitions(memory):
+    document = chart_document(session_chart_class(memory))
+    top = {state["id"]: state for state in document["states"]}
+    assert top["observing"]["initial"] and [c["id"] for c in top["observing"]["children"]] == ["watching", "segmenting"]
+    assert top["reproduce"]["kind"] == "parallel" and [c["id"] for c in top["reproduce"]["children"]] == ["movement", "gaze"]
+    steps = top["reproduce"]["children"][0]["children"][0]["children"][0]
+    assert steps["id"] == "one_handed_steps" and steps["history"] == ["one_handed_resume"]
+    assert {"source": "confirm", "target": "learn", "events": ["left_hand_raised"], "guards": [], "internal": False} \
+        in document["transitions"]
+    assert {"source": "learn", "target": "request_demonstration", "events": [], "guards": ["needs_more_demonstrations"],
+            "internal": False} in document["transitions"], "an eventless transition, with its guard"

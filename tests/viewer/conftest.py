@@ -14,6 +14,7 @@ import pytest
 from tutelage.architecture.attention_run import attention_script, run_attention
 from tutelage.architecture.stacking_run import run_scripted_stacking
 from tutelage.perception.head_camera import CameraFrame
+from tutelage.viewer.app import Viewer
 from tutelage.viewer.recorder import RunRecorder
 from tutelage.viewer.run_record import RunRecord
 from tutelage.viewer.scenarios import StopRun
@@ -71,3 +72,18 @@ def mind_run() -> MindRun:
 def mind_record(mind_run) -> RunRecord:
     """The recorded attention run of `mind_run`."""
     return mind_run.record
+
+
+@pytest.fixture
+def viewer_of():
+    """`make(record, **options)`: a `Viewer` of the record on a free port that draws only when told
+    (`render`, `show`); every one made is stopped after the test."""
+    viewers = []
+
+    def make(record, **kwargs):
+        viewers.append(Viewer(record, port=0, redraw=False, **kwargs))
+        return viewers[-1]
+
+    yield make
+    for viewer in viewers:
+        viewer.stop()

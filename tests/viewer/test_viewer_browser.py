@@ -9,8 +9,18 @@ checks that the run and the other window go on, pauses and steps back with the p
 buttons, shows the still scene at 1 s and reads the panels' text (the camera panel's
 caption names the session's own detections) and the scene tree from the page and checks
 the screenshot's 3-D canvas (not blank, the red and green objects in it), then returns
-to the live end. Every wait is on a condition, with a bound. The screenshots stay in
-the test's temporary directory (their paths are printed).
+to the live end.
+
+The second test drives a learned session: `tutelage view short_lesson.toml --learn
+stacking` (two demonstrations remembered, a third asked for, then the one-handed
+stacking), its run waiting for the page to connect. While it runs, the states the chart
+panel's diagram highlights are read as they change (observing, segmenting, confirm, ...,
+reproduce); then, paused at three moments (a demonstration under way, the skill just
+learned, the learned movement), the test checks the highlight against the session's
+configuration, the learning panel's remembered demonstrations and request, the scene's
+skill, tracked path and tutor body, and that the screenshots differ in the panels and
+the 3-D view. Every wait is on a condition, with a bound. The screenshots stay in the
+test's temporary directory (their paths are printed).
 """
 
 import base64
@@ -25,6 +35,8 @@ import numpy as np
 import pytest
 from websockets.sync.client import connect
 
+from tutelage import cli
+from tutelage.architecture.cli import plan_run
 from tutelage.architecture.scenario_runs import SCENARIOS
 from tutelage.viewer.app import Viewer
 from tutelage.viewer.learning import load_skill_source
@@ -273,5 +285,110 @@ def test_live_view_in_two_tabs(tmp_path, live_viewer):
         first.wait_for(lambda: "· live" in first.text(), "following the live run again")
         first.screenshot(tmp_path / "live.png")
         print(f"done after {time.monotonic() - started:.1f} s")
+    finally:
+        chromium.quit()
+
+
+LESSON = ["view", "short_lesson.toml", "--learn", "stacking", "--port", "0", "--plain-lighting"]
+"""The learned session the second test drives: two demonstrations remembered, a third asked for, one-handed stacking."""
+LESSON_SPEED = 2.0
+"""Times real time: slow enough that the page, drawn by software WebGL on the same two cores, shows
+each step of the reproduction (about 2 s of wall time for the shortest)."""
+
+
+def _highlighted(tab: Tab) -> tuple[str, ...]:
+    """The states the chart panel's diagram highlights, root to leaf."""
+    return tuple(tab.evaluate(
+        "[...document.querySelectorAll('g.state[data-active=\"true\"]')].map(g => g.dataset.state)") or ())
+
+
+def _shown_nodes(tab: Tab) -> set[str]:
+    """The scene nodes the page shows (their own and their parents' visibility on)."""
+    return set(tab.evaluate(
+        "(() => { const s = window.__viserSceneTree.getState(); return Object.keys(s).filter(k => s[k] &&"
+        " (s[k].effectiveVisibility ?? s[k].visibility)); })()") or ())
+
+
+def _panel_text(tab: Tab, title: str) -> str:
+    """The text of the GUI folder titled `title` (a Mantine paper whose first child is its title)."""
+    return tab.evaluate(
+        "(() => { const f = [...document.querySelectorAll('.mantine-Paper-root')].find(e => e.firstElementChild"
+        f" && e.firstElementChild.textContent.trim() === {json.dumps(title)}); return f ? f.textContent : ''; }})()") or ""
+
+
+@pytest.fixture
+def lesson_viewer():
+    """The short lesson served live (port 0), its run waiting for the first browser to connect."""
+    args = cli.parser().parse_args(LESSON)
+    args.seed = 0
+    plan = plan_run(args, live=True)
+    recorder = RunRecorder(plan.scenario.name, plan.options)
+    live = LiveRun(plan.scenario, plan.options, recorder, speed=LESSON_SPEED, echo=None)
+    viewer = Viewer(recorder.record, live=True, port=0, fps=10.0, environment_map=False)
+    viewer.on_first_client(live.start)
+    yield viewer, live
+    live.stop()
+    viewer.stop()
+
+
+def test_a_learned_session_live_in_the_browser(tmp_path, lesson_viewer):
+    viewer, live = lesson_viewer
+    chromium = Chromium(tmp_path / "profile")
+    try:
+        time.sleep(1.0)
+        assert len(viewer.record) == 0, "the run waits for a browser"
+        tab = chromium.open(viewer.url)
+        started = time.monotonic()
+        tab.wait_for(lambda: "State chart" in tab.text(), "the chart panel")
+        seen: list[tuple[str, ...]] = []
+        deadline = time.monotonic() + 400
+        while not live.done and time.monotonic() < deadline:  # the diagram's highlight as the run goes
+            highlighted = _highlighted(tab)
+            if highlighted and (not seen or seen[-1] != highlighted):
+                seen.append(highlighted)
+            time.sleep(0.2)
+        assert live.done and live.error is None and live.result["success"], live.result or live.error
+        print(f"run done after {time.monotonic() - started:.1f} s; highlighted configurations, in order: {seen}")
+        reproducing = [i for i, h in enumerate(seen) if "reproduce" in h]
+        assert reproducing, "the page showed the chart in reproduce"
+        assert "observing" in seen[0] and any("segmenting" in h for h in seen[:reproducing[0]])
+        assert any("confirm" in h for h in seen[:reproducing[0]]), "it asked to confirm a demonstration"
+        assert any("one_handed" in h for h in seen[reproducing[0]:]), "the one-handed sequence it was asked for"
+        tab.wait_for(lambda: _highlighted(tab) == ("observing", "watching"), "done: the chart watches again")
+
+        tab.click("pause")
+        tab.wait_for(lambda: "· paused" in tab.text(), "the pause")
+        record, result = viewer.record, live.result
+        transitions = record.header["chart_transitions"]
+        remembered = [t["t"] for t in transitions if t["source"] == "confirm" and t["target"] == "learn"]
+        confirmed = [t["t"] for t in transitions if t["target"] == "confirm"]
+        carrying = max(t["t"] for t in transitions if t["target"] == "segmenting" and t["t"] < confirmed[1]) + 1.0
+        skill_state = next(t["t"] for t in transitions if t["target"] == "one_handed_skill") + 2.0
+        moments = {"demonstrating": carrying, "learned": remembered[1] + 3.0, "reproducing": skill_state}
+        images = []
+        for name, at in moments.items():
+            viewer.player.seek(at)
+            tab.wait_for(lambda at=at: f"t = {at:.2f} s" in tab.text(), f"the view at {at:.2f} s")
+            active = record.sample(record.index_at(at)).state["states"]
+            tab.wait_for(lambda active=active: _highlighted(tab) == tuple(active), f"the chart at {name}: {active}")
+            learning, shown = _panel_text(tab, "Learning"), _shown_nodes(tab)
+            checks = _still_canvas(tab, tmp_path / f"{name}.png")
+            print(f"{name} at {at:.2f} s: {active}, canvas {checks}")
+            images.append(cv2.imread(str(tmp_path / f"{name}.png"))[:, :, ::-1].astype(int))
+            if name == "demonstrating":
+                assert "segmenting" in active and "remembered as demonstration 1" in learning
+                assert "remembered as demonstration 2" not in learning and "/skill" not in shown, "one: no skill yet"
+            elif name == "learned":
+                assert "remembered as demonstration 2" in learning and "Pool after 2 demonstrations" in learning
+                assert result["requests"][-1]["reason"] in learning, "why it asks for more"
+                assert {"/skill", "/skill/envelope"} <= shown and "/movement" not in shown
+            else:
+                assert "one_handed_skill" in active and {"/movement", "/movement/path"} <= shown
+            assert "/tutor_model/l_forearm" in shown and "/tutor/bones" not in shown, "the tutor's body"
+        for a, b in ((0, 1), (1, 2), (0, 2)):
+            panel = np.abs(images[a][:, int(0.6 * WIDTH):] - images[b][:, int(0.6 * WIDTH):]).mean()
+            view = np.abs(images[a][:, : int(0.6 * WIDTH)] - images[b][:, : int(0.6 * WIDTH)]).mean()
+            print(f"screenshots {a} and {b}: mean difference {panel:.1f} in the panels, {view:.1f} in the 3-D view")
+            assert panel > 1.0 and view > 1.0, "the panels and the scene change between the moments"
     finally:
         chromium.quit()

@@ -169,6 +169,7 @@ class InteractiveSession:
         self.movement: LearnedMovement | None = None
         """The learned movement of the last sequence the robot ran."""
         self.chart: SessionChart = session_chart(procedural, self)
+        self.session.interactive = self
         self.recorder = ConfigurationRecorder(self.chart, lambda: self.session.world.time,
                                               on_change=lambda active: setattr(self.session, "active_states", active))
 

@@ -14,7 +14,7 @@ from __future__ import annotations
 import time as wallclock
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Protocol
+from typing import Any, Protocol
 
 import numpy as np
 
@@ -161,6 +161,8 @@ class Session:
         self.observers: list[Callable[[Session], None]] = []
         self.active_states: list[str] | None = None
         """The active configuration of the state chart driving this session (state ids, root to leaf), if one does."""
+        self.interactive: Any = None
+        """The `InteractiveSession` driving this session, if one does: observers read its chart and learning."""
         self._printed = 0
 
     @property

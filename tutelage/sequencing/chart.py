@@ -427,6 +427,34 @@ def describe_chart(chart: SessionChart | type[SessionChart]) -> str:
     return "\n".join(lines)
 
 
+def chart_document(chart: SessionChart | type[SessionChart]) -> dict[str, Any]:
+    """The chart's shape as JSON, for drawing it: its states nested as declared and its transitions.
+
+    Returns {"name", "states": [STATE], "transitions": [TRANSITION]}, where
+    STATE = {"id", "kind": "atomic" | "compound" | "parallel" | "final", "initial": bool,
+    "history": [history state ids], "children": [STATE]} in document order (the children of a
+    parallel state are its regions) and TRANSITION = {"source", "target", "events": [names],
+    "guards": [names], "internal": bool}; eventless transitions have no events, the initial
+    ones are left out.
+    """
+    machine = chart if isinstance(chart, type) else type(chart)
+
+    def state_document(state: State) -> dict[str, Any]:
+        kind = "parallel" if state.parallel else "final" if state.final else "compound" if state.states else "atomic"
+        initial = bool(state.initial and not (state.parent is not None and state.parent.parallel))
+        return {"id": state.id, "kind": kind, "initial": initial, "history": [h.id for h in state.history],
+                "children": [state_document(child) for child in state.states]}
+
+    transitions = [
+        {"source": transition.source.id, "target": transition.target.id,
+         "events": [str(event) for event in transition.events], "guards": _callback_names(transition.cond),
+         "internal": bool(transition.internal)}
+        for state in _walk(machine.states) for transition in state.transitions if not transition.initial
+    ]
+    return {"name": machine.__name__, "states": [state_document(state) for state in machine.states],
+            "transitions": transitions}
+
+
 def active_configuration(chart: SessionChart) -> list[str]:
     """Ids of the active states, each parent before its children (root to leaf), in document order."""
     active = set(chart.configuration)
@@ -434,27 +462,34 @@ def active_configuration(chart: SessionChart) -> list[str]:
 
 
 class ConfigurationRecorder:
-    """Appends `{"t": seconds, "active": [ids root to leaf]}` on every change of the chart's configuration.
+    """Records the chart's configuration on every change, and every transition taken, with the time.
 
-    It listens to the chart, so transient configurations within one event (such as
-    `learn`, left at once by an eventless transition) are recorded too. clock: the
-    session time [s]; on_change, if given, is called with each new configuration.
+    `entries`: `{"t": seconds, "active": [ids root to leaf]}` per configuration;
+    `transitions`: `{"t": seconds, "event": name or None (eventless), "source": id,
+    "target": id}` per transition taken, in order. It listens to the chart, so transient
+    configurations within one event (such as `learn`, left at once by an eventless
+    transition) are recorded too. clock: the session time [s]; on_change, if given, is
+    called with each new configuration.
     """
 
     def __init__(
         self, chart: SessionChart, clock: Callable[[], float], on_change: Callable[[list[str]], None] | None = None
     ) -> None:
         self.entries: list[dict[str, Any]] = []
+        self.transitions: list[dict[str, Any]] = []
         self._chart, self._clock, self._on_change = chart, clock, on_change
-        self._record()
+        self._record(float(clock()))
         chart.add_listener(self)
 
-    def after_transition(self) -> None:
-        self._record()
+    def after_transition(self, event: Any, source: State, target: State) -> None:
+        now = float(self._clock())
+        name = None if event is None else str(event)
+        self.transitions.append({"t": now, "event": name, "source": source.id, "target": target.id})
+        self._record(now)
 
-    def _record(self) -> None:
+    def _record(self, now: float) -> None:
         active = active_configuration(self._chart)
         if not self.entries or self.entries[-1]["active"] != active:
-            self.entries.append({"t": float(self._clock()), "active": active})
+            self.entries.append({"t": now, "active": active})
             if self._on_change is not None:
                 self._on_change(active)

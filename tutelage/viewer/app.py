@@ -10,18 +10,22 @@ from __future__ import annotations
 
 import contextlib
 import io
+import math
 import sys
 import threading
 import time as wallclock
 import traceback
+from collections.abc import Callable
 
 import viser
 
-from tutelage.viewer.run_record import RunRecord
-from tutelage.viewer.learning import PoolPanel, SegmentationPanel, SkillPainter
+from tutelage.viewer.run_record import RunRecord, Sample
+from tutelage.viewer.chart_panel import ChartPanel
+from tutelage.viewer.learning import LearningPanel, MovementPainter, PoolPanel, SegmentationPanel, SkillPainter
 from tutelage.viewer.panels import PanelHost, View, standard_panels
 from tutelage.viewer.player import PlaybackControls, Player
 from tutelage.viewer.scene import ScenePainter
+from tutelage.viewer.tutor_painter import TutorPainter
 from tutelage.learning import LearnedSkill
 
 
@@ -52,8 +56,12 @@ class Viewer:
         self.host = host
         self.port = self.server.get_port()
         self.server.gui.configure_theme(control_width="large")
-        self.server.initial_camera.position = (0.72, -1.45, 1.55)
-        self.server.initial_camera.look_at = (0.68, 0.0, 0.88)
+        # From the robot's right, 1.8 m aside and 1.5 m above the table top: the robot on the left, the
+        # tutor on the right, whole, and the objects between them, large, left of the panel in a 1280x860
+        # window (the look-at point, between the objects and the tutor, is right of their middle).
+        self.server.initial_camera.position = (0.6, -1.8, 2.2)
+        self.server.initial_camera.look_at = (0.75, 0.0, 0.9)
+        self.server.initial_camera.fov = math.radians(42.0)
         self.server.scene.add_grid("/floor", width=4.0, height=4.0, cell_size=0.25, section_size=1.0)
         if not environment_map:
             self.server.scene.configure_environment_map(None)
@@ -62,9 +70,17 @@ class Viewer:
         self.player = Player(live)
         self.controls = PlaybackControls(self.server.gui, self.player, record, order=0.0)
         self.painter = ScenePainter(self.server.scene)
-        self.skill_painter = SkillPainter(self.server.scene, skill) if skill is not None else None
-        learning = ([PoolPanel(skill)] if skill is not None else []) + [SegmentationPanel()]
-        self.panels = PanelHost(self.server.gui, standard_panels() + learning, order=1.0)
+        with self.server.gui.add_folder("Scene", order=0.5):
+            features = self.server.gui.add_checkbox("feature-point labels", initial_value=False)
+            names = self.server.gui.add_checkbox("all object labels", initial_value=False)
+        features.on_update(lambda event: self.painter.show_feature_labels(event.target.value))
+        names.on_update(lambda event: self.painter.show_all_object_labels(event.target.value))
+        self.skill_painter = SkillPainter(self.server.scene, skill)
+        self.painters = [self.painter, TutorPainter(self.server.scene), self.skill_painter,
+                         MovementPainter(self.server.scene)]
+        pool = [PoolPanel(skill)] if skill is not None else []
+        panels = [ChartPanel(), LearningPanel(), *standard_panels(), *pool, SegmentationPanel()]
+        self.panels = PanelHost(self.server.gui, panels, order=1.0)
         self.period = 1.0 / fps
         self.gui_period = gui_period
         self._shown_index: int | None = None
@@ -81,6 +97,16 @@ class Viewer:
         """The address served, http://HOST:PORT."""
         return f"http://{self.host}:{self.port}"
 
+    def on_first_client(self, callback: Callable[[], None]) -> None:
+        """Call `callback` once, when the first browser tab connects (at once if one is connected)."""
+        once = threading.Lock()
+
+        def connected(client: viser.ClientHandle) -> None:
+            if once.acquire(blocking=False):
+                callback()
+
+        self.server.on_client_connect(connected)
+
     def address_message(self) -> str:
         """The line to print: the address served, and that the asked port was taken if so."""
         line = f"viewer: {self.url} (open it in a browser; Ctrl-C stops)"
@@ -96,6 +122,13 @@ class Viewer:
         with contextlib.redirect_stdout(io.StringIO()):
             self.server.stop()
 
+    def show(self, time: float) -> Sample:
+        """Pause at `time` [s] and draw it now (for scripts and tests that drive `render` themselves); its sample."""
+        self.player.pause()
+        self.player.seek(time)
+        self.render(0.0)
+        return self.record.sample(self.record.index_at(time))
+
     def render(self, wall_seconds: float) -> None:
         """Advance the player by `wall_seconds` and redraw what changed.
 
@@ -110,9 +143,8 @@ class Viewer:
         sample = record.sample(index) if index != self._shown_index else None
         if sample is not None:
             with self.server.atomic():
-                self.painter.show(record, sample)
-                if self.skill_painter is not None:
-                    self.skill_painter.show(record, sample)
+                for painter in self.painters:
+                    painter.show(record, sample)
             self._shown_index = index
         key = (index, len(record), len(record.camera), record.header["result"] is not None, self.player.playing,
                self.player.follow)

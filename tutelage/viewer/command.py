@@ -1,6 +1,6 @@
 """`tutelage view`: run a scenario live, replay a run file, or show a learned skill, in the browser.
 
-    tutelage view SCENARIO [--seed N] [--port P] [--speed X] [--record FILE] [--plain-lighting] [options]
+    tutelage view SCENARIO [--seed N] [--port P] [--speed X] [--record FILE] [--no-wait] [--plain-lighting] [options]
     tutelage view --replay RUNFILE [--port P]
     tutelage view --skill SOURCE            (also with SCENARIO or --replay)
 
@@ -69,6 +69,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help=f"live run speed (> 0), times real time; default {DEFAULT_SPEED:g}")
     parser.add_argument("--record", metavar="FILE",
                         help="save the live run as a run file when it ends (the folder must exist)")
+    parser.add_argument("--no-wait", action="store_true",
+                        help="start the live run at once, not when the first browser tab connects")
     parser.add_argument("--plain-lighting", action="store_true",
                         help="no HDRI environment lighting (much faster in a browser without a GPU)")
     add_scenario_options(parser, live=True)
@@ -87,6 +89,7 @@ def check_arguments(args: argparse.Namespace) -> None:
     if args.scenario is None:
         live_only = options_given(args, ["speed", *sorted({n for s in ALL_SCENARIOS for n in s.options})])
         live_only += ["--record"] if args.record is not None else []
+        live_only += ["--no-wait"] if args.no_wait else []
         if live_only:
             verb = "applies" if len(live_only) == 1 else "apply"
             raise UsageError(f"{', '.join(live_only)} {verb} to a live SCENARIO only, not to --replay or --skill")
@@ -165,10 +168,14 @@ def main(args: argparse.Namespace) -> int:
     # SIG_IGN, and Python then installs no KeyboardInterrupt of its own).
     signal.signal(signal.SIGINT, _interrupt)
     faulthandler.register(signal.SIGUSR1, all_threads=True)  # `kill -USR1` prints every thread's stack to stderr
-    if live is not None:
-        live.start()
     saved = False
-    try:
+    try:  # a signal from here on stops the viewer cleanly, even one that comes while it says it waits
+        if live is not None and args.no_wait:
+            live.start()
+        elif live is not None:
+            print(f"waiting for a browser to open {viewer.url} before the run starts (--no-wait starts it at once)",
+                  flush=True)
+            viewer.on_first_client(live.start)
         while True:
             wallclock.sleep(0.2)
             if live is not None and live.done and not saved:
@@ -179,7 +186,10 @@ def main(args: argparse.Namespace) -> int:
     finally:
         if live is not None:
             live.stop()
-            if not saved and args.record:
+            if not live.started:
+                nothing = f"; nothing recorded to {args.record}" if args.record else ""
+                print(f"run not started: no browser connected{nothing}")
+            elif not saved and args.record:
                 print(f"run (unfinished) recorded to {record.save(args.record)}")
         viewer.stop()
     return 0

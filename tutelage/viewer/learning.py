@@ -1,25 +1,37 @@
-"""What the robot learns, in the viewer: the learned skill in the scene, the pool's scores, f(t).
+"""What the robot learns, in the viewer: the skill in the scene, the learning panel, the pool, f(t).
 
-- `SkillPainter` draws a `LearnedSkill` in its task frame: the spatial marginals of
-  the GMM's components as 1-sigma ellipsoids (coloured from early, blue, to late,
-  orange) and the GMR mean with its 1-sigma envelope. The frame is the feature-point
+- `SkillPainter` draws a skill (a `learning_record.skill_drawing`) in its task frame: the
+  spatial marginals of the GMM's components as 1-sigma ellipsoids (coloured from early,
+  blue, to late, orange) and the GMR mean with its 1-sigma envelope. The skill is a
+  given one (`tutelage view --skill`) or, in an interactive session, the one learned
+  by the shown time, redrawn after each demonstration. The frame is the feature-point
   frame of the object linked in the skill's `frame` role (e.g. "green.top" for
   "L1.bottom@L2.top" with L2 = green); while no object is bound to that role the
   skill is drawn at the table's top centre.
-- `PoolPanel`: the consistency score (eq. 8) of every task space of the pool as
-  bars, the selected one marked (the paper's Fig. 11 and 14).
+- `MovementPainter`: during a reproduction, the path the learned movement tracks, in its
+  task frame, and the optimised attractor vectors when it was optimised (Sect. 5.2).
+- `LearningPanel`: the session's demonstrations with their segment times and what
+  became of them, the pool ranking after each remembered one (the selected space
+  marked), the metric of imitation after each, and the robot's requests for more.
+- `PoolPanel`: the consistency score (eq. 8) of every task space of a given skill's pool
+  as bars, the selected one marked (the paper's Fig. 11 and 14).
 - `SegmentationPanel`: the hand-object correlation f(t) of eqs. (3)-(7) along the
   recorded run for every hand and object, with the start and end thresholds, and
-  the segments it cuts: the tutor's hands when the POM has them, else the robot's.
+  the segments it cuts: as the session's online segmentation judged it, or, for a run
+  without one, computed here from the recorded poses: the tutor's hands when the POM
+  has them, else the robot's.
 """
 
 from __future__ import annotations
 
+import html
+import re
 from typing import Any
 
 import numpy as np
 import viser
 
+from tutelage.viewer.learning_record import skill_drawing
 from tutelage.viewer.run_record import RunRecord, Sample, pose_matrix
 from tutelage.viewer.meshes import ellipsoid_mesh, tube_mesh
 from tutelage.viewer.panels import HtmlPanel, Panel, View, bars_html
@@ -30,9 +42,12 @@ from tutelage.description.shapes import Shape, Sphere
 from tutelage.learning.task_space_pool import TaskSpace
 
 EARLY, LATE = np.array([40, 90, 220]), np.array([240, 140, 30])
+SELECTED, OTHER = (230, 120, 30), (110, 140, 190)
+PATH, ATTRACTOR = (20, 160, 90), (230, 60, 150)
 HAND_RADIUS = 0.04  # m, the sphere standing for a hand in the segmentation
 TUTOR_HANDS = {"tutor left hand": "tutor.left_hand", "tutor right hand": "tutor.right_hand"}
 SYNTHETIC = ("stacking", "pouring")
+SEGMENT_LABEL = re.compile(r"^demonstration \d+: ")
 
 
 def load_skill_source(source: str, seed: int = 0) -> LearnedSkill:
@@ -55,43 +70,120 @@ def _time_color(fraction: float) -> tuple[int, int, int]:
     return tuple(int(c) for c in EARLY + (LATE - EARLY) * float(np.clip(fraction, 0.0, 1.0)))
 
 
-class SkillPainter:
-    """Draws a skill's GMM and GMR under the scene node /skill, posed at its task frame."""
+def learned_until(record: RunRecord, time: float) -> list[dict[str, Any]]:
+    """The record's learning events (`learning_record`) up to `time` [s], in order."""
+    with record.lock:
+        return [event for event in record.header["learning"] if event["t"] <= time + 1e-9]
 
-    def __init__(self, scene: viser.SceneApi, skill: LearnedSkill) -> None:
-        self.skill = skill
-        self.space = TaskSpace.parse(skill.task_space)
-        self.node = scene.add_frame("/skill", show_axes=True, axes_length=0.05, axes_radius=0.002)
-        gmm = skill.position.gmm
-        for k in range(gmm.n_components):
-            mesh = ellipsoid_mesh(gmm.means[k, 1:], gmm.covariances[k, 1:, 1:])
-            scene.add_mesh_simple(f"/skill/gaussian_{k}", mesh.vertices, mesh.faces,
-                                  color=_time_color(gmm.means[k, 0] / skill.duration), opacity=0.35)
-        series = skill.reproduce()
-        colors = np.array([_time_color(f) for f in np.linspace(0.0, 1.0, len(series.means) - 1)], dtype=np.uint8)
-        scene.add_line_segments("/skill/mean", np.stack([series.means[:-1], series.means[1:]], axis=1),
-                                np.repeat(colors[:, None, :], 2, axis=1), thickness=0.004)
-        tube = tube_mesh(series.means, series.covariances)
-        scene.add_mesh_simple("/skill/envelope", tube.vertices, tube.faces, color=(120, 170, 230), opacity=0.2,
-                              side="double")
+
+def _frame_pose(record: RunRecord, sample: Sample, role: str, feature: str) -> tuple[np.ndarray, np.ndarray, str | None]:
+    """World position (3,) and quaternion (4,) of the feature frame of the object linked as `role`,
+    and that object; the table's top centre and None while no object is bound to it."""
+    bound = sample.state.get("linked", {}).get(role)
+    vector = sample.poses.get(f"{bound}.{feature}") if bound else None
+    if vector is None:
+        return _table_top(record), np.array([1.0, 0.0, 0.0, 0.0]), None
+    return vector[:3], vector[3:], bound
+
+
+class SkillPainter:
+    """Draws a skill's GMM and GMR under the scene node /skill, posed at its task frame.
+
+    skill: the skill to draw (`--skill`); without one, the interactive session's skill
+    learned by the shown time (nothing before the first).
+    """
+
+    def __init__(self, scene: viser.SceneApi, skill: LearnedSkill | None = None) -> None:
+        self.scene = scene
+        self.fixed = None if skill is None else skill_drawing(skill)
+        self.node = scene.add_frame("/skill", show_axes=True, axes_length=0.05, axes_radius=0.002, visible=False)
         self.label = scene.add_label("/skill/label", "", position=(0.0, 0.0, -0.03), anchor="top-center")
+        self.drawn: dict[str, Any] | None = None
+        self._handles: list[Any] = []
         self._text = ""
 
-    def show(self, record: RunRecord, sample: Sample | None) -> None:
-        """Pose the task frame from `sample` (the linked frame object's feature point), or at the table."""
-        frame_role, feature = self.space.frame_object, self.space.frame_feature
-        linked = sample.state.get("linked", {}) if sample is not None else {}
-        bound = linked.get(frame_role)
-        vector = sample.poses.get(f"{bound}.{feature}") if (bound and sample is not None) else None
-        if vector is not None:
-            position, wxyz = vector[:3], vector[3:]
-            text = f"{self.skill.name}: {self.skill.task_space}, {frame_role} = {bound}"
-        else:
-            position, wxyz = _table_top(record), np.array([1.0, 0.0, 0.0, 0.0])
-            text = f"{self.skill.name}: {self.skill.task_space} ({frame_role}.{feature} frame; {frame_role} not bound)"
-        self.node.position, self.node.wxyz = position, wxyz
+    def show(self, record: RunRecord, sample: Sample) -> None:
+        """Draw the skill of `sample`'s time if it changed, posed at its task frame at `sample`."""
+        drawing = self.fixed
+        if drawing is None:
+            learned = [e["skill"] for e in learned_until(record, sample.time) if e["kind"] == "learned" and e["skill"]]
+            drawing = learned[-1] if learned else None
+        if drawing is None:
+            self.node.visible = False
+            return
+        if drawing is not self.drawn:
+            self._draw(drawing)
+        role, feature = drawing["frame_role"], drawing["frame_feature"]
+        position, wxyz, bound = _frame_pose(record, sample, role, feature)
+        name, space = drawing["name"], drawing["task_space"]
+        text = f"{name}: {space}, {role} = {bound}" if bound else f"{name}: {space} ({role}.{feature} frame; {role} not bound)"
+        self.node.position, self.node.wxyz, self.node.visible = position, wxyz, True
         if text != self._text:
             self.label.text, self._text = text, text
+
+    def _draw(self, drawing: dict[str, Any]) -> None:
+        for handle in self._handles:
+            handle.remove()
+        scene, duration = self.scene, drawing["duration"]
+        handles = []
+        for k, component in enumerate(drawing["components"]):
+            mesh = ellipsoid_mesh(np.asarray(component["mean"]), np.asarray(component["covariance"]))
+            handles.append(scene.add_mesh_simple(f"/skill/gaussian_{k}", mesh.vertices, mesh.faces,
+                                                 color=_time_color(component["time"] / duration), opacity=0.35))
+        means, covariances = np.asarray(drawing["means"]), np.asarray(drawing["covariances"])
+        colors = np.array([_time_color(f) for f in np.linspace(0.0, 1.0, len(means) - 1)], dtype=np.uint8)
+        handles.append(scene.add_line_segments("/skill/mean", np.stack([means[:-1], means[1:]], axis=1),
+                                               np.repeat(colors[:, None, :], 2, axis=1), thickness=0.004))
+        tube = tube_mesh(means, covariances)
+        handles.append(scene.add_mesh_simple("/skill/envelope", tube.vertices, tube.faces, color=(120, 170, 230),
+                                             opacity=0.2, side="double"))
+        self._handles, self.drawn = handles, drawing
+
+
+class MovementPainter:
+    """The learned movement being reproduced: the path it tracks and its optimised attractors, under /movement.
+
+    Shown from the movement's start while the chart is in `reproduce` (always after
+    the start for a run without a chart), posed at the movement's task frame.
+    """
+
+    def __init__(self, scene: viser.SceneApi) -> None:
+        self.scene = scene
+        self.node = scene.add_frame("/movement", show_axes=False, visible=False)
+        self.shown: dict[str, Any] | None = None
+        self._handles: list[Any] = []
+
+    def show(self, record: RunRecord, sample: Sample) -> None:
+        with record.lock:
+            started = [m for m in record.header["movements"] if m["t"] <= sample.time + 1e-9]
+        states = sample.state.get("states")
+        movement = started[-1] if started and (states is None or "reproduce" in states) else None
+        vector = None if movement is None else sample.poses.get(movement["frame"])
+        if vector is None:
+            self.node.visible = False
+            return
+        if movement is not self.shown:
+            self._draw(movement)
+        self.node.position, self.node.wxyz, self.node.visible = vector[:3], vector[3:], True
+
+    def _draw(self, movement: dict[str, Any]) -> None:
+        for handle in self._handles:
+            handle.remove()
+        path = np.asarray(movement["path"])
+        handles = [self.scene.add_line_segments("/movement/path", np.stack([path[:-1], path[1:]], axis=1), PATH,
+                                                thickness=0.005)]
+        optimised = movement["optimised"]
+        if optimised is not None:
+            attractors = np.asarray(optimised["attractors"])
+            handles.append(self.scene.add_line_segments(
+                "/movement/attractors", np.stack([attractors[:-1], attractors[1:]], axis=1), ATTRACTOR, thickness=0.002))
+            handles += [self.scene.add_icosphere(f"/movement/attractor_{k}", 0.007, ATTRACTOR, position=point)
+                        for k, point in enumerate(attractors)]
+        text = f"tracked path in {movement['task_space']}" + (
+            f", {len(optimised['attractors'])} optimised attractors" if optimised is not None else "")
+        handles.append(self.scene.add_label("/movement/label", text, position=path[0] + [0.0, 0.0, 0.03],
+                                            anchor="bottom-center", font_screen_scale=0.7))
+        self._handles, self.shown = handles, movement
 
 
 def _table_top(record: RunRecord) -> np.ndarray:
@@ -103,8 +195,14 @@ def _table_top(record: RunRecord) -> np.ndarray:
     return pose[:3, 3] + pose[:3, 2] * table["part"]["size"][2]
 
 
+def _pool_bars(ranking: dict[str, float], selected: set[str]) -> str:
+    rows = [(name, score, SELECTED if name in selected else OTHER, "selected" if name in selected else "")
+            for name, score in sorted(ranking.items(), key=lambda item: -item[1])]
+    return bars_html(rows, max(ranking.values()))
+
+
 class PoolPanel(HtmlPanel):
-    """The consistency scores of the task-space pool (eq. 8), best first, the selected spaces marked."""
+    """The consistency scores of a given skill's task-space pool (eq. 8), best first, the selected spaces marked."""
 
     title = "Task-space pool (eq. 8)"
 
@@ -117,16 +215,75 @@ class PoolPanel(HtmlPanel):
     def render(self, view: View) -> str:
         skill = self.skill
         selected = {skill.task_space} | ({skill.orientation.task_space} if skill.orientation else set())
-        groups = [[(n, s) for n, s in skill.pool_scores.items() if TaskSpace.parse(n).is_angle == angle]
+        groups = [{n: s for n, s in skill.pool_scores.items() if TaskSpace.parse(n).is_angle == angle}
                   for angle in (False, True)]
         parts = [f"<div style='font-size:0.8em'>skill <b>{skill.name}</b>: {skill.position.gmm.n_components}"
                  f" Gaussians, {len(skill.demonstrations)} demonstrations, {skill.duration:.2f} s</div>"]
-        for group in groups:
-            if group:
-                rows = [(n, s, (230, 120, 30) if n in selected else (110, 140, 190), "selected" if n in selected else "")
-                        for n, s in sorted(group, key=lambda item: -item[1])]
-                parts.append(bars_html(rows, max(s for _, s in group)))
+        parts += [_pool_bars(group, selected) for group in groups if group]
         return "".join(parts)
+
+
+def _verdict(verdict: str) -> str:
+    """A segment's verdict, short: "remembered", "ignored", "pending", "not a demonstration: why"."""
+    prefix = "not a demonstration: "
+    if verdict.startswith(prefix):
+        return prefix + SEGMENT_LABEL.sub("", verdict[len(prefix):])
+    return verdict
+
+
+class LearningPanel(HtmlPanel):
+    """Learning as it happens: the segments seen and what became of them, the pool after each remembered
+    demonstration (eq. 8, the selected space marked), the metric of imitation after each, the requests."""
+
+    title = "Learning"
+
+    def has_data(self, view: View) -> bool:
+        return bool(view.record.header["learning"])
+
+    def render(self, view: View) -> str:
+        events = learned_until(view.record, view.sample.time)
+        segments: dict[int, dict[str, Any]] = {}
+        reports = []
+        for event in events:
+            if event["kind"] == "segment":
+                segments[event["index"]] = {**event, "verdict": "pending"}
+            elif event["kind"] == "verdict":
+                segments[event["index"]]["verdict"] = event["verdict"]
+            else:
+                reports.append(event)
+        remembered = [i for i, s in segments.items() if s["verdict"] == "remembered"]
+        lines = []
+        for index, segment in segments.items():
+            verdict = _verdict(segment["verdict"])
+            if index in remembered:
+                verdict = f"remembered as demonstration {remembered.index(index) + 1}"
+            linked = ", ".join(f"{role} {name}" for role, name in sorted(segment["linked"].items()))
+            lines.append(f"<li><b>{segment['start']:.2f}-{segment['end']:.2f} s</b> {html.escape(segment['hand'].replace('_', ' '))}"
+                         f" moves {html.escape(segment['moved'])} ({html.escape(linked)}): {html.escape(verdict)}</li>")
+        parts = ["<div style='font-size:0.75em'><b>Segments seen</b>"
+                 f"<ol style='margin:2px 0;padding-left:18px'>{''.join(lines) or '<li>none yet</li>'}</ol>"]
+        if reports:
+            rows = []
+            for report in reports:
+                best = next(iter(report["ranking"]), None)
+                metric = "-" if report["metric"] is None else f"{report['metric']:.2f}"
+                chosen = "-" if report["skill"] is None else report["skill"]["task_space"]
+                score = f" ({report['ranking'][best]:.1f})" if best else ""
+                rows.append(f"<tr><td>{report['count']}</td><td>{html.escape(chosen)}{score}</td><td>{metric}</td>"
+                            f"<td>{'learned anew' if report['relearned'] else 'updated' if report['skill'] else '-'}</td></tr>")
+            parts.append("<b>After each remembered demonstration</b><table style='width:100%;border-collapse:collapse'>"
+                         "<tr><th align=left>n</th><th align=left>selected space (C)</th><th align=left>metric</th>"
+                         f"<th align=left>skill</th></tr>{''.join(rows)}</table>")
+            requests = [f"<li>after {r['count']} ({r['t']:.2f} s): {html.escape(r['request'])}</li>"
+                        for r in reports if r["request"]]
+            if requests:
+                parts.append(f"<b>Asked for more</b><ul style='margin:2px 0;padding-left:18px'>{''.join(requests)}</ul>")
+            ranked = [r for r in reports if r["ranking"]]
+            if ranked:
+                last = ranked[-1]
+                selected = {last["skill"]["task_space"]} if last["skill"] else set()
+                parts.append(f"<b>Pool after {last['count']} demonstrations (eq. 8)</b>" + _pool_bars(last["ranking"], selected))
+        return "".join(parts) + "</div>"
 
 
 def _track(name: str, shape: Shape, rows: np.ndarray, offset: np.ndarray) -> BodyTrack:
@@ -135,12 +292,25 @@ def _track(name: str, shape: Shape, rows: np.ndarray, offset: np.ndarray) -> Bod
     return BodyTrack(name, shape, poses[:, :3, 3], poses[:, :3, :3])
 
 
+def judged_correlations(record: RunRecord) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+    """f(t) as an interactive session's online segmentation judged it, sample by sample (`correlation`
+    of the per-sample state): times (N,) and "hand ~ object" -> f (N,), 0 where not recorded."""
+    with record.lock:
+        times, states = np.asarray(record.times), list(record.states)
+    pairs = dict.fromkeys(pair for state in states for pair in state.get("correlation", {}))
+    return times, {pair: np.array([state.get("correlation", {}).get(pair, 0.0) for state in states]) for pair in pairs}
+
+
 def correlations(record: RunRecord, params: SegmentationParams = SegmentationParams()) -> tuple[np.ndarray, dict[str, np.ndarray]]:
     """f(t) for every hand-object pair of a record: times (N,) and "hand ~ object" -> f (N,).
 
-    Hands are the tutor's when the record has them, else the robot's grasp frames;
-    only the samples at which every hand and object was known are used.
+    The session's own (`judged_correlations`) when it segmented online; else computed
+    here over the whole record: hands are the tutor's when the record has them, else
+    the robot's grasp frames, and only the samples at which every hand and object was
+    known are used.
     """
+    if any("correlation" in state for state in record.states[-1:]):
+        return judged_correlations(record)
     with record.lock:
         header = record.header
         frames = set(header["frames"])

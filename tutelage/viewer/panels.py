@@ -249,7 +249,6 @@ def standard_panels() -> list[Panel]:
         CameraPanel(),
         MemoryPanel(),
         PosturePanel(),
-        ListPanel("State chart", "states"),
         ListPanel("Active tasks", "tasks"),
         LogPanel(),
     ]

@@ -17,7 +17,13 @@ read when present (`getattr`), so the recorder works with any session:
 - `session.active_states`: the active configuration of the state chart driving the
   session (state ids, root to leaf), None when no chart drives it.
 
-The tutor enters as the POM's tree nodes "tutor.*" (head, hands, shoulders, as the
+- `session.perception.tutor_model`: the robot's model of the tutor (the human kinematics
+  fitted to the sensed head and hands), recorded link by link, with how long ago each
+  sensed part was last seen (`pom.tutor_percepts`);
+- `session.interactive`: the interactive session driving the run, if one does: its chart,
+  learning and learned movements (`tutelage.viewer.learning_record`).
+
+The tutor also enters as the POM's tree nodes "tutor.*" (head, hands, shoulders, as the
 tutor model writes them), recorded like every other node.
 """
 
@@ -31,13 +37,17 @@ import numpy as np
 import pinocchio as pin
 from scipy.spatial.transform import Rotation
 
+from tutelage.viewer.learning_record import SessionLog
 from tutelage.viewer.run_record import RecordedFrame, RunRecord
 from tutelage.description.objects import ObjectDescription, Part
 from tutelage.description.robot import RobotDescription
 from tutelage.description.shapes import from_coal, shape_from_size
+from tutelage.description.tutor import TutorDescription
 
 GAZE_TASK = re.compile(r"^gaze\((?P<camera>[^>]+)->(?P<target>.+)\)$")
 TUTOR_PREFIX = "tutor."
+TUTOR_MODEL = "tutor_model/"
+"""Prefix of the recorded frames of the robot's tutor model ("tutor_model/l_forearm")."""
 
 
 def part_document(part: Part) -> dict[str, Any]:
@@ -58,7 +68,7 @@ def _part_of(geometry: Any, placement: pin.SE3) -> Part:
     return Part(from_coal(geometry), pos, quat)
 
 
-def link_shapes(description: RobotDescription) -> list[dict[str, Any]]:
+def link_shapes(description: RobotDescription | TutorDescription) -> list[dict[str, Any]]:
     """The visual geoms of the robot's model file, each in the frame of the body carrying it.
 
     Read by Pinocchio from the same file the world and the mind load. Returns the run
@@ -78,6 +88,22 @@ def link_shapes(description: RobotDescription) -> list[dict[str, Any]]:
             "rgba": [float(c) for c in geom.meshColor],
         })
     return links
+
+
+def tutor_document(description: TutorDescription, stale: float) -> dict[str, Any]:
+    """The run file's `tutor` entry: the human model's visual geoms, each with the sensed part that places it.
+
+    A link moved by an arm's joints is placed by that arm's hand percepts, every other
+    link (legs, trunk, head) by the head's. `stale` [s]: a part not seen for longer no
+    longer drives the model.
+    """
+    model = pin.buildModelFromMJCF(str(description.mjcf_path))
+    arm_of = {joint: f"{side}_hand" for side, arm in description.arms.items() for joint in arm.joints}
+    links = link_shapes(description)
+    for link in links:
+        joint = model.names[model.frames[model.getFrameId(link["frame"])].parentJoint]
+        link["part"] = arm_of.get(joint, "head")
+    return {"model": description.mjcf_path.name, "stale": float(stale), "links": links}
 
 
 def object_document(description: ObjectDescription) -> dict[str, Any]:
@@ -150,6 +176,7 @@ class RunRecorder:
         self._next_time: float | None = None
         self._next_camera = -np.inf
         self._session: Any = None
+        self._session_log = SessionLog()
 
     def __call__(self, session: Any) -> None:
         """The observer: records a sample when a recording period has passed."""
@@ -191,9 +218,23 @@ class RunRecorder:
             header["log"].extend(session.ctx.log[len(header["log"]) :])
             postures = getattr(session, "postures", None) or []
             header["postures"].extend([float(t), str(p)] for t, p in postures[len(header["postures"]) :])
+            interactive = getattr(session, "interactive", None)
+            if interactive is not None:
+                self._session_log.update(interactive, header, session.ctx.time)
+            model = self._tutor_model(session)
+            if model is not None and header["tutor"] is None:
+                header["tutor"] = tutor_document(model.description, model.stale)
         frames = self._robot_frames() + list(pom.tree.nodes)
-        poses = np.array([pom.pose(name) for name in frames])
-        self.record.add_sample(session.ctx.time, frames, poses, self._state(session))
+        poses = [pom.pose(name) for name in frames]
+        if model is not None and model.base is not None:
+            links = dict.fromkeys(link["frame"] for link in header["tutor"]["links"])
+            frames += [TUTOR_MODEL + frame for frame in links]
+            poses += [model.base @ model.kinematics.tree.pose(frame) for frame in links]
+        self.record.add_sample(session.ctx.time, frames, np.array(poses), self._state(session))
+
+    @staticmethod
+    def _tutor_model(session: Any) -> Any:
+        return getattr(getattr(session, "perception", None), "tutor_model", None)
 
     def _robot(self, description: RobotDescription) -> dict[str, Any]:
         head = description.head
@@ -231,6 +272,12 @@ class RunRecorder:
         active_states = getattr(session, "active_states", None)
         if active_states is not None:
             state["states"] = [str(s) for s in active_states]
+        interactive = getattr(session, "interactive", None)
+        if interactive is not None:
+            state |= self._session_log.sample_state(interactive)
+        if self._tutor_model(session) is not None:
+            now = session.ctx.time
+            state["tutor_seen"] = {part: round(now - percept.time, 3) for part, percept in pom.tutor_percepts.items()}
         return state
 
     def _capture_camera(self, session: Any) -> None:

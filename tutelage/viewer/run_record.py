@@ -22,6 +22,15 @@ Members:
       parents          {node: parent} of the tutor's nodes ("tutor.*") when first seen
       frames           [F frame names]: robot links, camera, grasp frames, POM nodes
       log              [progress lines]; postures: [[time, posture], ..] events
+      tutor            the robot's model of the tutor (the fitted human kinematics), or null:
+                       {"model": model file name, "stale": s, "links": [{"frame": F, "name",
+                        "parts": [PART], "rgba": [4], "part": "head" | "left_hand" | "right_hand"}]},
+                       link frames recorded as "tutor_model/F"; "part": the sensed part whose
+                       percepts place the link (its arm's hand, else the head)
+      chart, chart_transitions, learning, movements
+                       what an interactive session reports (`tutelage.viewer.learning_record`):
+                       its state chart's shape (or null), the transitions it took, the learning
+                       as it happened, the learned movements as they started
       result           the run's result (as `tutelage run --result` writes it) or null
     states.json        JSON list of N per-sample objects:
       held             {side: object or null}, the body schema
@@ -33,6 +42,10 @@ Members:
                         null, "target": what dominates the gaze or null}; when the run has them
       linked           {"L1": object or null, ..}, the linked objects; only when bound
       states           [active states of the state chart]; only when the run has them
+      tutor_seen       {"head" | "left_hand" | "right_hand": seconds since that part's last
+                       percept}; only while the robot models a tutor
+      correlation      {"tutor left hand ~ red": f}, the online segmentation's f of eqs. (3)-(7);
+                       only in an interactive session (`tutelage.viewer.learning_record`)
     times.npy          (N,) float64, simulated time [s] of each sample, increasing
     poses.npy          (N, F, 7) float32: world position [m] and orientation quaternion
                        (w, x, y, z) of frame f at sample n; NaN where the frame did not exist
@@ -69,6 +82,11 @@ from tutelage.files import write_atomic
 FORMAT = "tutelage.run"
 VERSION = 1
 _ARRAYS = ("times", "poses", "camera_times", "camera_offsets", "camera_jpeg")
+
+
+def _session_fields() -> dict[str, Any]:
+    """The header fields a run without a tutor model or an interactive session leaves empty (older files lack them)."""
+    return {"tutor": None, "chart": None, "chart_transitions": [], "learning": [], "movements": []}
 
 
 class RunFileError(ValueError):
@@ -147,6 +165,7 @@ class RunRecord:
             "frames": [],
             "log": [],
             "postures": [],
+            **_session_fields(),
             "result": None,
         }
         self.times: list[float] = []
@@ -321,6 +340,11 @@ def _check_header(header: Any, path: Path) -> None:
     for key, kind in fields.items():
         if not isinstance(header.get(key), kind):
             raise RunFileError(f"{path}: header field {key!r} is missing or not a {getattr(kind, '__name__', 'number')}")
+    for key, empty in _session_fields().items():
+        value = header.setdefault(key, empty)
+        kind = list if isinstance(empty, list) else dict
+        if not (isinstance(value, kind) or (empty is None and value is None)):
+            raise RunFileError(f"{path}: header field {key!r} is not a {kind.__name__}{' or null' if empty is None else ''}")
 
 
 def _assemble(header: dict, states: Any, detections: Any, arrays: dict[str, np.ndarray], path: Path) -> RunRecord:

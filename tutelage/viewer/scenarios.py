@@ -23,9 +23,10 @@ class StopRun(Exception):
 class LiveRun:
     """Runs a scenario in a background thread at `speed` times real time, recording it.
 
-    The recorder's record is what the viewer shows; the run goes on whether or not a
-    browser is connected. `result` holds the run's result when it has finished,
-    `error` the exception that ended it otherwise.
+    The recorder's record is what the viewer shows; once started, the run goes on
+    whether or not a browser is connected (`tutelage view` starts it when the first
+    one connects). `result` holds the run's result when it has finished, `error` the
+    exception that ended it otherwise.
     """
 
     def __init__(self, scenario: Scenario, options: dict[str, Any], recorder: RunRecorder, speed: float = 1.0,
@@ -41,13 +42,20 @@ class LiveRun:
         self._thread = threading.Thread(target=self._main, name=f"live {scenario.name}", daemon=True)
 
     def start(self) -> None:
-        """Start the run in its thread."""
-        self._thread.start()
+        """Start the run in its thread (unless it was stopped before it started)."""
+        if not self._stop.is_set():
+            self._thread.start()
 
     def stop(self, timeout: float = 5.0) -> None:
-        """End the run at its next control period and wait for its thread."""
+        """End the run at its next control period and wait for its thread (if it was started)."""
         self._stop.set()
-        self._thread.join(timeout)
+        if self.started:
+            self._thread.join(timeout)
+
+    @property
+    def started(self) -> bool:
+        """Whether `start` has been called."""
+        return self._thread.ident is not None
 
     @property
     def done(self) -> bool:

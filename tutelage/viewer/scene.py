@@ -7,16 +7,23 @@ tree names:
     /static/NAME            predefined elements (the table)
     /robot/FRAME/GEOM       the robot's visual geoms, under their link frame
     /camera                 the head camera's view frustum (optical frame)
-    /objects/NAME           an object: mesh and label (name, linked-object role, holder)
+    /objects/NAME           an object: mesh and label (name and linked-object role)
     /features/NAME/POINT    its feature points (top, center, bottom) with labels
-    /schema/SIDE            the body schema: a line from the hand to what it holds
+    /schema/SIDE            the body schema: a line from the hand to what it holds, labelled below the hand
     /gaze                   the gaze point and the ray from the camera to it
-    /tutor/NODE, /tutor/bones   the tutor's nodes of the POM ("tutor.head", ...) and lines between them
+    /tutor/NODE, /tutor/bones   the tutor's nodes of the POM ("tutor.head", ...) and lines between them,
+                            shown only for a run without the tutor model's body (`tutor_painter`)
+
+Labels are kept few so that they stay readable: the labels of the linked objects and
+of the held ones are always shown, stacked by rank so that near objects' labels do not
+overlap; the other objects' labels, the feature points' and the gaze point's are
+hidden until asked for (`show_all_object_labels`, `show_feature_labels`).
 """
 
 from __future__ import annotations
 
 import math
+import threading
 from typing import Any
 
 import numpy as np
@@ -36,6 +43,10 @@ TUTOR_SKELETON = [("tutor.head", "tutor.left_shoulder"), ("tutor.head", "tutor.r
                   ("tutor.left_shoulder", "tutor.right_shoulder"), ("tutor.left_shoulder", "tutor.left_hand"),
                   ("tutor.right_shoulder", "tutor.right_hand")]
 """Lines drawn between the tutor's nodes of the POM when both exist (a stick figure)."""
+LABEL_RISE = 0.05
+"""Height [m] of an object's label above its top feature point."""
+LABEL_STEP = 0.035
+"""Height [m] an object's label rises per rank (L1, L2, ..., then held objects), so near ones do not overlap."""
 
 
 def rgb255(rgba: list[float] | tuple[float, ...]) -> tuple[int, int, int]:
@@ -73,6 +84,12 @@ class ScenePainter:
         self._tutor_bones: list[tuple[str, str]] = []
         self._robot_built = False
         self._static_built = False
+        self._label_base: dict[str, float] = {}  # object -> height of its label at rank 0
+        self._label_height: dict[str, float] = {}
+        self._ranked: list[str] = []  # the objects whose labels are always shown, by rank
+        self._all_object_labels = False
+        self._feature_labels = False
+        self._lock = threading.Lock()  # the GUI's checkboxes call in from viser's threads
 
     def show(self, record: RunRecord, sample: Sample) -> None:
         """Draw `sample` of `record`: build what is new in the header, pose everything."""
@@ -80,12 +97,28 @@ class ScenePainter:
             header = record.header
             robot, static = header["robot"], dict(header["static"])
             objects, parents = dict(header["objects"]), dict(header["parents"])
-        self._build(robot, static, objects, parents)
-        self._pose_robot(robot, sample)
-        self._pose_objects(objects, sample)
-        self._pose_schema(robot, sample)
-        self._pose_gaze(robot, sample)
-        self._pose_tutor(parents, sample)
+            body = header.get("tutor") is not None
+        with self._lock:
+            self._build(robot, static, objects, parents)
+            self._pose_robot(robot, sample)
+            self._pose_objects(objects, sample)
+            self._pose_schema(robot, sample)
+            self._pose_gaze(robot, sample)
+            self._pose_tutor(parents, sample, body)
+
+    def show_feature_labels(self, shown: bool) -> None:
+        """Show or hide the labels of the feature points (top, center, bottom) and of the gaze point."""
+        with self._lock:
+            self._feature_labels = shown
+            for key, handle in self.handles.items():
+                if (key.startswith("/features/") and key.endswith("/label")) or key == "/gaze/point/label":
+                    handle.visible = shown
+
+    def show_all_object_labels(self, shown: bool) -> None:
+        """Show every object's label, or (False) only the linked and held objects' labels."""
+        with self._lock:
+            self._all_object_labels = shown
+            self._show_object_labels()
 
     # -- building ------------------------------------------------------------------------
 
@@ -112,10 +145,11 @@ class ScenePainter:
                 self.handles[f"/schema/{side}"] = scene.add_line_segments(
                     f"/schema/{side}", np.zeros((1, 2, 3)), SCHEMA, thickness=0.006, visible=False)
                 self.handles[f"/schema/{side}/label"] = scene.add_label(
-                    f"/schema/{side}_label", "", visible=False, font_screen_scale=0.8)
+                    f"/schema/{side}_label", "", visible=False, font_screen_scale=0.8, anchor="top-center")
             self.handles["/gaze/point"] = scene.add_icosphere("/gaze/point", 0.015, GAZE, visible=False)
             self.handles["/gaze/point/label"] = scene.add_label(
-                "/gaze/point/label", "gaze", position=(0.0, 0.0, 0.03), anchor="bottom-center", font_screen_scale=0.7)
+                "/gaze/point/label", "gaze", position=(0.0, 0.0, 0.03), anchor="bottom-center", font_screen_scale=0.7,
+                visible=self._feature_labels)
             self.handles["/gaze/ray"] = scene.add_line_segments(
                 "/gaze/ray", np.zeros((1, 2, 3)), GAZE, thickness=0.002, visible=False)
             self._robot_built = True
@@ -124,14 +158,17 @@ class ScenePainter:
                 continue
             self.handles[f"/objects/{name}"] = scene.add_frame(f"/objects/{name}", show_axes=False, visible=False)
             _mesh(scene, f"/objects/{name}/mesh", document["parts"], document["rgba"])
-            top = max(p[2] for p in document["feature_points"].values())
+            self._label_base[name] = max(p[2] for p in document["feature_points"].values()) + LABEL_RISE
+            self._label_height[name] = self._label_base[name]
             self.handles[f"/objects/{name}/label"] = scene.add_label(
-                f"/objects/{name}/label", name, position=(0.0, 0.0, top + 0.07), anchor="bottom-center")
+                f"/objects/{name}/label", name, position=(0.0, 0.0, self._label_base[name]), anchor="bottom-center",
+                visible=self._all_object_labels)
             for point in document["feature_points"]:
                 node = f"/features/{name}/{point}"
                 self.handles[node] = scene.add_icosphere(node, 0.006, FEATURE, visible=False)
-                scene.add_label(f"{node}/label", point, position=(0.012, 0.0, 0.0), anchor="center-left",
-                                font_screen_scale=0.6)
+                self.handles[f"{node}/label"] = scene.add_label(
+                    f"{node}/label", point, position=(0.012, 0.0, 0.0), anchor="center-left", font_screen_scale=0.6,
+                    visible=self._feature_labels)
         new_tutor = [n for n in parents if f"/tutor/{n}" not in self.handles]
         for node in new_tutor:
             self.handles[f"/tutor/{node}"] = scene.add_icosphere(
@@ -187,14 +224,26 @@ class ScenePainter:
 
     def _pose_objects(self, objects: dict, sample: Sample) -> None:
         roles = linked_roles(sample.state)
-        holders = {obj: side for side, obj in sample.state.get("held", {}).items() if obj}
+        held = [obj for _, obj in sorted(sample.state.get("held", {}).items()) if obj and obj not in roles]
+        self._ranked = sorted(roles, key=roles.__getitem__) + list(dict.fromkeys(held))
         for name, document in objects.items():
             self._place(f"/objects/{name}", sample.poses.get(name))
-            label = " · ".join([name] + ([roles[name]] if name in roles else [])
-                               + ([f"in {holders[name]} hand"] if name in holders else []))
-            self._text(f"/objects/{name}/label", label)
+            self._text(f"/objects/{name}/label", f"{name} · {roles[name]}" if name in roles else name)
             for point in document["feature_points"]:
                 self._place(f"/features/{name}/{point}", sample.poses.get(f"{name}.{point}"))
+        self._show_object_labels()
+
+    def _show_object_labels(self) -> None:
+        """The ranked objects' labels, each `LABEL_STEP` above the last; the others' at rank 0 if all are shown."""
+        for name, base in self._label_base.items():
+            handle = self.handles[f"/objects/{name}/label"]
+            height = base + LABEL_STEP * (self._ranked.index(name) if name in self._ranked else 0)
+            if height != self._label_height[name]:
+                handle.position = (0.0, 0.0, height)
+                self._label_height[name] = height
+            shown = name in self._ranked or self._all_object_labels
+            if handle.visible != shown:
+                handle.visible = shown
 
     def _pose_schema(self, robot: dict | None, sample: Sample) -> None:
         if robot is None:
@@ -208,7 +257,8 @@ class ScenePainter:
                 self._place(f"/schema/{side}/label", None)
                 continue
             self._segments(f"/schema/{side}", np.array([[hand, target]]))
-            self._place(f"/schema/{side}/label", np.concatenate([(hand + target) / 2.0 + [0, 0, 0.05], [1, 0, 0, 0]]))
+            # below the hand, clear of the labels above the objects
+            self._place(f"/schema/{side}/label", np.concatenate([hand - [0, 0, 0.05], [1, 0, 0, 0]]))
             self._text(f"/schema/{side}/label", f"{side} hand holds {held}")
 
     def _pose_gaze(self, robot: dict | None, sample: Sample) -> None:
@@ -230,11 +280,13 @@ class ScenePainter:
         on = attention.get("target") if task_target in (None, GAZE_NODE) else task_target
         self._text("/gaze/point/label", f"gaze: {on}" if on else "gaze")
 
-    def _pose_tutor(self, parents: dict, sample: Sample) -> None:
+    def _pose_tutor(self, parents: dict, sample: Sample, body: bool) -> None:
+        """The stick figure of the POM's tutor nodes; hidden where the tutor model's body is drawn
+        (`tutor_painter`), whose links these nodes are points of."""
         for node in parents:
-            self._place(f"/tutor/{node}", sample.poses.get(node))
+            self._place(f"/tutor/{node}", None if body else sample.poses.get(node))
         if self._tutor_bones:
             ends = [(sample.position(a), sample.position(b)) for a, b in self._tutor_bones]
-            present = all(a is not None and b is not None for a, b in ends)
+            present = not body and all(a is not None and b is not None for a, b in ends)
             self._segments("/tutor/bones", np.array(ends) if present else None)
 
