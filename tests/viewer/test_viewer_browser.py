@@ -369,18 +369,22 @@ def test_a_learned_session_live_in_the_browser(tmp_path, lesson_viewer):
         for name, at in moments.items():
             viewer.player.seek(at)
             tab.wait_for(lambda at=at: f"t = {at:.2f} s" in tab.text(), f"the view at {at:.2f} s")
-            active = record.sample(record.index_at(at)).state["states"]
+            state = record.sample(record.index_at(at)).state
+            active = state["states"]
             tab.wait_for(lambda active=active: _highlighted(tab) == tuple(active), f"the chart at {name}: {active}")
             learning, shown = _panel_text(tab, "Learning"), _shown_nodes(tab)
             checks = _still_canvas(tab, tmp_path / f"{name}.png")
             print(f"{name} at {at:.2f} s: {active}, canvas {checks}")
             images.append(cv2.imread(str(tmp_path / f"{name}.png"))[:, :, ::-1].astype(int))
+            linked = ", ".join(f"{role} = {obj or 'world'}" for role, obj in sorted(state["linked"].items()))
+            assert f"linked: {linked}" in _panel_text(tab, "Saliency"), "who is salient, and bound"
             if name == "demonstrating":
                 assert "segmenting" in active and "remembered as demonstration 1" in learning
                 assert "remembered as demonstration 2" not in learning and "/skill" not in shown, "one: no skill yet"
             elif name == "learned":
                 assert "remembered as demonstration 2" in learning and "Pool after 2 demonstrations" in learning
                 assert result["requests"][-1]["reason"] in learning, "why it asks for more"
+                assert f"{result['selected_space']} ({result['pool_scores'][result['selected_space']]:.1f})" in learning
                 assert {"/skill", "/skill/envelope"} <= shown and "/movement" not in shown
             else:
                 assert "one_handed_skill" in active and {"/movement", "/movement/path"} <= shown
