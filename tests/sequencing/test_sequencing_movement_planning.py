@@ -235,7 +235,7 @@ def test_planned_ahead_the_movement_starts_where_predicted_and_takes_the_plan(ma
     report = ahead.movement.optimisation.report
     assert report["reoptimised"] is False and report["predicted_start_off_m"] < 1e-6
     assert ahead.movement.optimised is ahead.plan.optimised
-    assert any("planned ahead in" in line for line in ahead.rig.ctx.log)
+    assert any("planned ahead;" in line for line in ahead.rig.ctx.log)
 
 
 def test_a_wrong_prediction_is_optimised_again_from_where_the_movement_starts(make_rig, stacking_skill):

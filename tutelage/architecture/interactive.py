@@ -308,10 +308,11 @@ class InteractiveSession:
             "remembered", report.metric, report.ranking, report.request)
         if report.skill is not None:
             path = self.skill_memory.store(report.skill)
+            where = path if self._temporary is None else f"{path.name} of a temporary skill memory"
             top = ", ".join(f"{name} {score:.1f}" for name, score in list(report.ranking.items())[:3])
             how = "learned anew" if report.relearned else "updated incrementally"
             self.log(f"skill {report.skill.name} {how} from {report.count} demonstrations in "
-                     f"{report.skill.task_space} (metric {report.metric:.2f}; pool: {top}); stored in {path}")
+                     f"{report.skill.task_space} (metric {report.metric:.2f}; pool: {top}); stored in {where}")
         if report.request is not None:
             self.requests.append({"t": round(self.session.world.time, 3), "after": report.count,
                                   "reason": report.request})

@@ -215,7 +215,7 @@ class LearnedMovement(Primitive):
             # A plan made ahead keeps its time base.
             self.clock = self.clock * float(self.optimised.knots[-1]) / self.duration
             before, after = self.optimised.before, self.optimised.after
-            ctx.say(f"{self.name}: optimised {len(self.optimised.knots)} attractors in {self.optimised.seconds:.1f} s, "
+            ctx.say(f"{self.name}: optimised {len(self.optimised.knots)} attractors, "
                     + ", ".join(f"{term} {before[term]:.3g} -> {after[term]:.3g}" for term in before))
         self._start = ctx.time
 

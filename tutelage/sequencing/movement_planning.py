@@ -288,8 +288,7 @@ class PlannedAhead:
         off = None if plan is None else float(np.linalg.norm(start[:positional] - plan.start[:positional]))
         taken = plan is not None and off <= PREDICTION_TOLERANCE
         if taken:
-            ctx.say(f"{movement.name}: planned ahead in {plan.seconds:.1f} s, waited {stall:.2f} s for it; "
-                    f"it starts {off * 100:.1f} cm from the predicted start")
+            ctx.say(f"{movement.name}: planned ahead; it starts {off * 100:.1f} cm from the predicted start")
             optimised = plan.optimised
         else:
             reason = failure or f"it starts {off * 100:.1f} cm from the predicted start"
