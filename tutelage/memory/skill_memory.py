@@ -31,13 +31,17 @@ raises `SkillFileError` naming the file and the problem.
 from __future__ import annotations
 
 import json
+import math
 import os
 import re
 from pathlib import Path
 
+import numpy as np
+
 from tutelage.files import write_atomic
 from tutelage.learning.gmm import GaussianMixture
 from tutelage.learning.skill import LearnedSkill, SpaceModel
+from tutelage.learning.task_space_pool import TaskSpace
 
 FORMAT = "tutelage.skill"
 VERSION = 1
@@ -86,17 +90,57 @@ def _field(document: dict, key: str, kind: type | tuple[type, ...], where: str) 
     return value
 
 
+def _numbers(document: dict, key: str, where: str) -> list:
+    """The array `key` of a model (nested lists); ValueError if it holds an integer too large for a float."""
+    value = _field(document, key, list, where)
+    try:
+        np.asarray(value, dtype=float)
+    except OverflowError:
+        raise ValueError(f"{where}.{key} holds a number too large for a float") from None
+    except (TypeError, ValueError):
+        pass  # not numbers, or ragged: the mixture's check says how
+    return value
+
+
 def _model(document: object, where: str) -> SpaceModel:
     if not isinstance(document, dict):
         raise ValueError(f"{where} must be an object, got {type(document).__name__}")
-    gmm = GaussianMixture(
-        _field(document, "weights", list, where),
-        _field(document, "means", list, where),
-        _field(document, "covariances", list, where),
-    )
-    return SpaceModel(
-        _field(document, "task_space", str, where), gmm, _field(document, "responsibility_sums", list, where)
-    )
+    weights, means, covariances = (_numbers(document, key, where) for key in ("weights", "means", "covariances"))
+    task_space = _field(document, "task_space", str, where)
+    sums = _numbers(document, "responsibility_sums", where)
+    try:
+        return SpaceModel(task_space, GaussianMixture(weights, means, covariances), sums)
+    except ValueError as error:  # the mixture's or the model's check, naming the array but not the model
+        raise ValueError(f"{where}: {error}") from None
+
+
+def _duration(document: dict) -> float:
+    """The time base's length [s]: a finite number > 0."""
+    duration = _field(document, "duration_s", (int, float), "skill")
+    if not (_finite(duration) and duration > 0):
+        raise ValueError(f"duration must be a positive number of seconds (skill.duration_s), got {duration!r}")
+    return duration
+
+
+def _finite(number: int | float) -> bool:
+    """Not NaN nor infinite, nor an integer too large for a float."""
+    try:
+        return math.isfinite(number)
+    except OverflowError:
+        return False
+
+
+def _scores(document: dict) -> dict:
+    """The pool scores: task space name -> a number (LearnedSkill checks that they are finite)."""
+    scores = _field(document, "pool_scores", dict, "skill")
+    for name, score in scores.items():
+        try:
+            TaskSpace.parse(name)
+        except ValueError as error:
+            raise ValueError(f"skill.pool_scores: {error}") from None
+        if not isinstance(score, (int, float)) or isinstance(score, bool) or not _finite(score):
+            raise ValueError(f"skill.pool_scores[{name!r}] must be a finite number, got {score!r}")
+    return scores
 
 
 def skill_from_document(document: object) -> LearnedSkill:
@@ -111,9 +155,9 @@ def skill_from_document(document: object) -> LearnedSkill:
         name=_field(document, "name", str, "skill"),
         position=_model(document.get("position"), "position"),
         time_steps=_field(document, "time_steps", int, "skill"),
-        duration=_field(document, "duration_s", (int, float), "skill"),
+        duration=_duration(document),
         demonstrations=tuple(_field(document, "demonstrations", list, "skill")),
-        pool_scores=_field(document, "pool_scores", dict, "skill"),
+        pool_scores=_scores(document),
         orientation=None if orientation is None else _model(orientation, "orientation"),
     )
     for key, expected in (("task_space", skill.task_space), ("roles", skill.roles)):

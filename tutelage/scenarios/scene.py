@@ -8,12 +8,13 @@ so the same seed always gives the same scene.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 
-from tutelage.description.objects import ObjectDescription, bottle, box, cylinder, glass, object_from_dict
+from tutelage.description.objects import CATALOGUE, ObjectDescription, bottle, box, cylinder, glass, object_from_dict
 
 
 @dataclass(frozen=True)
@@ -89,6 +90,14 @@ BLUE = (0.15, 0.3, 0.85, 1.0)
 YELLOW = (0.9, 0.8, 0.1, 1.0)
 
 
+class PlacementError(ValueError):
+    """No place clear of the others was drawn for the object `name` in its region."""
+
+    def __init__(self, message: str, name: str) -> None:
+        super().__init__(message)
+        self.name = name
+
+
 def place(
     objects: list[ObjectDescription],
     regions: dict[str, Region],
@@ -103,7 +112,8 @@ def place(
     `contents`: the grains each container holds at the start (see `SceneDescription`).
 
     Raises:
-        ValueError: if an object has no region, or no collision-free draw was found.
+        ValueError: if an object has no region; PlacementError (a ValueError) if no
+            collision-free draw was found.
     """
     rng = np.random.default_rng(seed)
     placements: dict[str, Placement] = {}
@@ -120,7 +130,8 @@ def place(
                 placements[obj.name] = Placement(x, y, float(rng.uniform(-np.pi, np.pi)))
                 break
         else:
-            raise ValueError(f"could not place {obj.name!r} in its region clear of the others (seed {seed})")
+            raise PlacementError(f"could not place {obj.name!r} in its region clear of the others (seed {seed})",
+                                 obj.name)
     return SceneDescription(table, {o.name: o for o in objects}, placements, seed, dict(contents or {}))
 
 
@@ -166,6 +177,34 @@ def pouring_scene(seed: int, grains: int = 10) -> SceneDescription:
     return place([bottle("bottle"), glass("glass")], regions, seed, contents={"bottle": grains})
 
 
+def check_table(table: Any, at: str) -> None:
+    """The table's fields, if given, have the types `Table` takes: center [x, y], size [x, y] > 0, height > 0 [m].
+
+    Raises:
+        ValueError: naming `at` and the field.
+    """
+    if not isinstance(table, dict):
+        raise ValueError(f"{at} must be a table with center, size, height; got {table!r}")
+    for name, value in table.items():
+        pair = _is_pair(value)
+        if name == "center" and not pair:
+            raise ValueError(f"{at}: field 'center' must be [x, y] in metres, got {value!r}")
+        if name == "size" and not (pair and min(value) > 0):
+            raise ValueError(f"{at}: field 'size' must be [x, y], two lengths > 0 in metres, got {value!r}")
+        if name == "height" and not (is_number(value) and value > 0):
+            raise ValueError(f"{at}: field 'height' must be a length > 0 in metres, got {value!r}")
+
+
+def is_number(value: Any) -> bool:
+    """A finite real number: not a bool, not NaN or infinite, not an integer too large for a float."""
+    if not isinstance(value, (int, float)) or isinstance(value, bool):
+        return False
+    try:
+        return math.isfinite(value)
+    except OverflowError:
+        return False
+
+
 def scene_from_dict(data: dict[str, Any], seed: int, where: str) -> SceneDescription:
     """Read a scene from a scenario file's tables.
 
@@ -188,7 +227,8 @@ def scene_from_dict(data: dict[str, Any], seed: int, where: str) -> SceneDescrip
     Raises:
         ValueError: naming `where`, the entry and the field that is wrong.
     """
-    table_fields = dict(data.get("table", {}))
+    table_fields = data.get("table", {})
+    check_table(table_fields, f"{where}: [table]")
     unknown = set(table_fields) - {"center", "size", "height"}
     if unknown:
         raise ValueError(f"{where}: [table] has unknown field(s) {sorted(unknown)}; expected center, size, height")
@@ -203,19 +243,50 @@ def scene_from_dict(data: dict[str, Any], seed: int, where: str) -> SceneDescrip
             raise ValueError(f"{at}: expected a table of fields")
         fields = dict(entry)
         position, region = fields.pop("at", None), fields.pop("region", None)
+        _check_entry(fields, at)
         obj = object_from_dict(fields, at)
         if obj.name in regions:
             raise ValueError(f"{at}: field 'name': {obj.name!r} is used twice")
         if (position is None) == (region is None):
             raise ValueError(f"{at}: give exactly one of 'at' = [x, y] or 'region' = [[x0, x1], [y0, y1]]")
-        try:
-            if position is not None:
-                x, y = (float(c) for c in position)
-                regions[obj.name] = Region((x, x), (y, y))
-            else:
-                (x0, x1), (y0, y1) = region
-                regions[obj.name] = Region((float(x0), float(x1)), (float(y0), float(y1)))
-        except (TypeError, ValueError):
-            raise ValueError(f"{at}: field {'at' if position is not None else 'region'} is malformed") from None
+        regions[obj.name] = _region(position, region, at)
         objects.append(obj)
-    return place(objects, regions, seed, table)
+    try:
+        return place(objects, regions, seed, table)
+    except PlacementError as error:  # its region too small for it beside the others
+        index = [obj.name for obj in objects].index(error.name)
+        raise ValueError(f"{where}, objects[{index}]: field 'region': {error}") from None
+
+
+def _check_entry(fields: dict[str, Any], at: str) -> None:
+    """An object entry's kind is a name, its numbers are finite and its lists hold only numbers
+    (`object_from_dict` checks the rest)."""
+    if not isinstance(fields.get("kind"), str):
+        raise ValueError(f"{at}: field 'kind' must be one of {sorted(CATALOGUE)}, got {fields.get('kind')!r}")
+    for key, value in fields.items():
+        if isinstance(value, list) and not all(is_number(c) for c in value):
+            raise ValueError(f"{at}: field {key!r} must be a list of finite numbers, got {value!r}")
+        if isinstance(value, (int, float)) and not isinstance(value, bool) and not is_number(value):
+            raise ValueError(f"{at}: field {key!r} must be a finite number, got {value!r}")
+
+
+def _region(position: Any, region: Any, at: str) -> Region:
+    """The region of an entry's 'at' = [x, y] or 'region' = [[x0, x1], [y0, y1]] (finite, x0 <= x1, y0 <= y1 [m])."""
+    if position is not None:
+        if not _is_pair(position):
+            raise ValueError(f"{at}: field 'at' must be [x, y] in metres, got {position!r}")
+        x, y = (float(c) for c in position)
+        return Region((x, x), (y, y))
+    wrong = ValueError(f"{at}: field 'region' must be [[x0, x1], [y0, y1]] in metres, x0 <= x1 and y0 <= y1, "
+                       f"got {region!r}")
+    if not (isinstance(region, list) and len(region) == 2 and all(_is_pair(r) for r in region)):
+        raise wrong
+    # + 0.0 makes -0.0 plain 0.0: numpy draws from [0.0, -0.0] no more than from [1, 0]; nor over an infinite span.
+    spans = [(float(low) + 0.0, float(high) + 0.0) for low, high in region]
+    if not all(low <= high and math.isfinite(high - low) for low, high in spans):
+        raise wrong
+    return Region(*spans)
+
+
+def _is_pair(value: Any) -> bool:
+    return isinstance(value, list) and len(value) == 2 and all(is_number(c) for c in value)

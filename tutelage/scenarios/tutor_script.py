@@ -47,6 +47,8 @@ from tutelage.scenarios.gestures import GESTURES, Gesture, Hide, PickAndPlace, P
 from tutelage.scenarios.scene import (
     SceneDescription,
     attention_scene,
+    check_table,
+    is_number,
     pouring_scene,
     scene_from_dict,
     stacking_scene,
@@ -181,7 +183,7 @@ def _scene(data: Any, seed: int, where: str) -> SceneDescription:
             raise ScriptError(
                 f"{where}: [scene] with 'builtin' takes only 'contents' besides, got {sorted(set(data) - {'builtin'})}"
             )
-        if name not in SCENES:
+        if not isinstance(name, str) or name not in SCENES:
             raise ScriptError(f"{where}: [scene] field 'builtin' must be one of {sorted(SCENES)}, got {name!r}")
         scene = SCENES[name](seed)
     else:
@@ -194,21 +196,11 @@ def _scene(data: Any, seed: int, where: str) -> SceneDescription:
 
 
 def _check_table(table: Any, at: str) -> None:
-    """The table's fields, if given, have the types `Table` takes: center [x, y], size [x, y] > 0, height > 0 [m]."""
-    if not isinstance(table, dict):
-        raise ScriptError(f"{at} must be a table with center, size, height; got {table!r}")
-    for name, value in table.items():
-        pair = isinstance(value, list) and len(value) == 2 and all(_is_number(c) for c in value)
-        if name == "center" and not pair:
-            raise ScriptError(f"{at}: field 'center' must be [x, y] in metres, got {value!r}")
-        if name == "size" and not (pair and min(value) > 0):
-            raise ScriptError(f"{at}: field 'size' must be [x, y], two lengths > 0 in metres, got {value!r}")
-        if name == "height" and not (_is_number(value) and value > 0):
-            raise ScriptError(f"{at}: field 'height' must be a length > 0 in metres, got {value!r}")
-
-
-def _is_number(value: Any) -> bool:
-    return isinstance(value, (int, float)) and not isinstance(value, bool)
+    """The table's fields, if given, have the types `Table` takes (see `scene.check_table`)."""
+    try:
+        check_table(table, at)
+    except ValueError as error:
+        raise ScriptError(str(error)) from None
 
 
 def _filled(scene: SceneDescription, contents: Any, at: str) -> SceneDescription:
@@ -231,7 +223,7 @@ def _gesture(entry: Any, number: int, where: str) -> Gesture:
         raise ScriptError(f"{at}: expected a table of fields")
     values = dict(entry)
     kind = values.pop("do", None)
-    if kind not in GESTURES:
+    if not isinstance(kind, str) or kind not in GESTURES:
         raise ScriptError(f"{at}: field 'do' must be one of {sorted(GESTURES)}, got {kind!r}")
     cls = GESTURES[kind]
     at = f"{at} ({kind})"
@@ -256,13 +248,13 @@ def _value(value: Any, hint: Any, at: str) -> Any:
             raise ScriptError(f"{at} must be a non-empty string, got {value!r}")
         return value
     if expected in (int, float):
-        if not _is_number(value) or value <= 0:
+        if not is_number(value) or value <= 0:
             raise ScriptError(f"{at} must be a positive number, got {value!r}")
         if expected is int and not float(value).is_integer():
             raise ScriptError(f"{at} must be a whole number, got {value!r}")
         return expected(value)
     if typing.get_origin(expected) is tuple:
-        if not (isinstance(value, list) and len(value) == 2 and all(_is_number(c) for c in value)):
+        if not (isinstance(value, list) and len(value) == 2 and all(is_number(c) for c in value)):
             raise ScriptError(f"{at} must be [x, y] in metres, got {value!r}")
         return (float(value[0]), float(value[1]))
     raise ScriptError(f"{at}: cannot read a value of type {expected}")

@@ -67,9 +67,12 @@ from __future__ import annotations
 import bisect
 import io
 import json
+import math
 import os
 import threading
+import tokenize
 import zipfile
+import zlib
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -82,6 +85,9 @@ from tutelage.files import write_atomic
 FORMAT = "tutelage.run"
 VERSION = 1
 _ARRAYS = ("times", "poses", "camera_times", "camera_offsets", "camera_jpeg")
+_ARRAY_KINDS = {"times": ("f", "floats"), "poses": ("f", "floats"), "camera_times": ("f", "floats"),
+                "camera_offsets": ("iu", "integers"), "camera_jpeg": ("u", "bytes (uint8)")}
+"""What each array holds, as numpy dtype kinds (`dtype.kind`), and in words for the errors."""
 
 
 def _session_fields() -> dict[str, Any]:
@@ -312,8 +318,9 @@ def load_run(path: str | os.PathLike) -> RunRecord:
             arrays = {}
             for name in _ARRAYS:
                 try:
-                    arrays[name] = np.lib.format.read_array(io.BytesIO(archive.read(f"{name}.npy")), allow_pickle=False)
-                except ValueError as error:
+                    arrays[name] = np.lib.format.read_array(io.BytesIO(_member(archive, f"{name}.npy", path)),
+                                                            allow_pickle=False)
+                except (ValueError, SyntaxError, tokenize.TokenError) as error:  # how numpy fails on a damaged header
                     raise RunFileError(f"{path}: member {name}.npy is not a numpy array ({error})") from None
     except FileNotFoundError:
         raise RunFileError(f"{path}: no such run file") from None
@@ -322,9 +329,18 @@ def load_run(path: str | os.PathLike) -> RunRecord:
     return _assemble(header, states, detections, arrays, path)
 
 
+def _member(archive: zipfile.ZipFile, member: str, path: Path) -> bytes:
+    """The bytes of `member`; RunFileError if they cannot be decompressed, fail their checksum, lie
+    outside the file (a damaged offset: OSError from the seek) or claim a ZIP feature zipfile lacks."""
+    try:
+        return archive.read(member)
+    except (zipfile.BadZipFile, zlib.error, EOFError, OSError, NotImplementedError) as error:
+        raise RunFileError(f"{path}: member {member} is damaged ({error})") from None
+
+
 def _read_json(archive: zipfile.ZipFile, member: str, path: Path) -> Any:
     try:
-        return json.loads(archive.read(member).decode("utf-8"))
+        return json.loads(_member(archive, member, path).decode("utf-8"))
     except (UnicodeDecodeError, json.JSONDecodeError) as error:
         raise RunFileError(f"{path}: member {member} is not valid UTF-8 JSON ({error})") from None
 
@@ -334,12 +350,18 @@ def _check_header(header: Any, path: Path) -> None:
         found = header.get("format") if isinstance(header, dict) else type(header).__name__
         raise RunFileError(f"{path}: not a tutelage run file (header format {found!r}, expected {FORMAT!r})")
     if header.get("version") != VERSION:
-        raise RunFileError(f"{path}: run file version {header.get('version')!r}; this tutelage reads version {VERSION}")
+        raise RunFileError(f"{path}: run file version {header.get('version')!r} (header field 'version'); "
+                           f"this tutelage reads version {VERSION}")
     fields = {"scenario": str, "options": dict, "rate_hz": (int, float), "static": dict, "objects": dict,
               "parents": dict, "frames": list, "log": list, "postures": list}
     for key, kind in fields.items():
         if not isinstance(header.get(key), kind):
             raise RunFileError(f"{path}: header field {key!r} is missing or not a {getattr(kind, '__name__', 'number')}")
+    rate = header["rate_hz"]
+    if isinstance(rate, bool) or not (_finite(rate) and rate > 0):  # the player steps by 1 / rate_hz
+        raise RunFileError(f"{path}: header field 'rate_hz' must be a recording rate > 0 [Hz], got {rate!r}")
+    if not all(isinstance(name, str) for name in header["frames"]):
+        raise RunFileError(f"{path}: header field 'frames' must list frame names (strings)")
     for key, empty in _session_fields().items():
         value = header.setdefault(key, empty)
         kind = list if isinstance(empty, list) else dict
@@ -347,22 +369,44 @@ def _check_header(header: Any, path: Path) -> None:
             raise RunFileError(f"{path}: header field {key!r} is not a {kind.__name__}{' or null' if empty is None else ''}")
 
 
+def _finite(number: int | float) -> bool:
+    """Not NaN nor infinite, nor an integer too large for a float."""
+    try:
+        return math.isfinite(number)
+    except OverflowError:
+        return False
+
+
 def _assemble(header: dict, states: Any, detections: Any, arrays: dict[str, np.ndarray], path: Path) -> RunRecord:
+    for name, (kinds, holds) in _ARRAY_KINDS.items():
+        if arrays[name].dtype.kind not in kinds or (name == "camera_jpeg" and arrays[name].dtype.itemsize != 1):
+            raise RunFileError(f"{path}: {name}.npy must hold {holds}, got dtype {arrays[name].dtype}")
     times, poses = arrays["times"], arrays["poses"]
+    if times.ndim != 1 or not np.all(np.isfinite(times)) or not np.all(np.diff(times) > 0):
+        raise RunFileError(f"{path}: times.npy must be an increasing (N,) array of finite times, "
+                           f"got shape {times.shape}")
     count, frames = times.shape[0], len(header["frames"])
-    if times.ndim != 1 or (count > 1 and not np.all(np.diff(times) > 0)):
-        raise RunFileError(f"{path}: times.npy must be an increasing (N,) array, got shape {times.shape}")
     if poses.shape != (count, frames, 7):
-        raise RunFileError(f"{path}: poses.npy has shape {poses.shape}, expected {(count, frames, 7)} (N samples, F frames)")
+        raise RunFileError(f"{path}: poses.npy has shape {poses.shape}, expected {(count, frames, 7)} "
+                           "(N samples in times.npy, F frames in the header)")
     if not isinstance(states, list) or len(states) != count or not all(isinstance(s, dict) for s in states):
         raise RunFileError(f"{path}: states.json must be a list of {count} objects (one per sample)")
+    for n, state in enumerate(states):
+        lines = state.get("log", 0)
+        if not isinstance(lines, int) or isinstance(lines, bool) or lines < 0:
+            raise RunFileError(f"{path}: states.json sample {n}: field 'log' must be a number of log lines >= 0, "
+                               f"got {lines!r}")
     camera_times, offsets, jpeg = arrays["camera_times"], arrays["camera_offsets"], arrays["camera_jpeg"]
+    if camera_times.ndim != 1:
+        raise RunFileError(f"{path}: camera_times.npy must be an (M,) array, got shape {camera_times.shape}")
     frames_m = camera_times.shape[0]
     if (offsets.shape != (frames_m + 1,) or offsets[0] != 0 or offsets[-1] != jpeg.size
             or np.any(np.diff(offsets) < 0)):
-        raise RunFileError(f"{path}: camera_offsets.npy does not index camera_jpeg.npy for {frames_m} frames")
-    if not isinstance(detections, list) or len(detections) != frames_m:
-        raise RunFileError(f"{path}: camera.json must list the detections of {frames_m} camera frames")
+        raise RunFileError(f"{path}: camera_offsets.npy does not index camera_jpeg.npy "
+                           f"for the {frames_m} frames of camera_times.npy")
+    if (not isinstance(detections, list) or len(detections) != frames_m
+            or not all(isinstance(d, list) for d in detections)):
+        raise RunFileError(f"{path}: camera.json must list the detections (a list) of each of {frames_m} camera frames")
     record = RunRecord(header["scenario"], header["options"], header["rate_hz"])
     record.header = header
     record._frame_index = {name: f for f, name in enumerate(header["frames"])}
