@@ -241,39 +241,10 @@ class LearningPanel(HtmlPanel):
         return bool(view.record.header["learning"])
 
     def render(self, view: View) -> str:
-        events = learned_until(view.record, view.sample.time)
-        segments: dict[int, dict[str, Any]] = {}
-        reports = []
-        for event in events:
-            if event["kind"] == "segment":
-                segments[event["index"]] = {**event, "verdict": "pending"}
-            elif event["kind"] == "verdict":
-                segments[event["index"]]["verdict"] = event["verdict"]
-            else:
-                reports.append(event)
-        remembered = [i for i, s in segments.items() if s["verdict"] == "remembered"]
-        lines = []
-        for index, segment in segments.items():
-            verdict = _verdict(segment["verdict"])
-            if index in remembered:
-                verdict = f"remembered as demonstration {remembered.index(index) + 1}"
-            linked = ", ".join(f"{role} {name}" for role, name in sorted(segment["linked"].items()))
-            lines.append(f"<li><b>{segment['start']:.2f}-{segment['end']:.2f} s</b> {html.escape(segment['hand'].replace('_', ' '))}"
-                         f" moves {html.escape(segment['moved'])} ({html.escape(linked)}): {html.escape(verdict)}</li>")
-        parts = ["<div style='font-size:0.75em'><b>Segments seen</b>"
-                 f"<ol style='margin:2px 0;padding-left:18px'>{''.join(lines) or '<li>none yet</li>'}</ol>"]
+        segments, reports = _fold(learned_until(view.record, view.sample.time))
+        parts = [_segments_html(segments)]
         if reports:
-            rows = []
-            for report in reports:
-                best = next(iter(report["ranking"]), None)
-                metric = "-" if report["metric"] is None else f"{report['metric']:.2f}"
-                chosen = "-" if report["skill"] is None else report["skill"]["task_space"]
-                score = f" ({report['ranking'][best]:.1f})" if best else ""
-                rows.append(f"<tr><td>{report['count']}</td><td>{html.escape(chosen)}{score}</td><td>{metric}</td>"
-                            f"<td>{'learned anew' if report['relearned'] else 'updated' if report['skill'] else '-'}</td></tr>")
-            parts.append("<b>After each remembered demonstration</b><table style='width:100%;border-collapse:collapse'>"
-                         "<tr><th align=left>n</th><th align=left>selected space (C)</th><th align=left>metric</th>"
-                         f"<th align=left>skill</th></tr>{''.join(rows)}</table>")
+            parts.append(_reports_html(reports))
             requests = [f"<li>after {r['count']} ({r['t']:.2f} s): {html.escape(r['request'])}</li>"
                         for r in reports if r["request"]]
             if requests:
@@ -282,8 +253,55 @@ class LearningPanel(HtmlPanel):
             if ranked:
                 last = ranked[-1]
                 selected = {last["skill"]["task_space"]} if last["skill"] else set()
-                parts.append(f"<b>Pool after {last['count']} demonstrations (eq. 8)</b>" + _pool_bars(last["ranking"], selected))
-        return "".join(parts) + "</div>"
+                parts.append(f"<b>Pool after {last['count']} demonstrations (eq. 8)</b>"
+                             + _pool_bars(last["ranking"], selected))
+        return "<div style='font-size:0.75em'>" + "".join(parts) + "</div>"
+
+
+def _fold(events: list[dict[str, Any]]) -> tuple[dict[int, dict[str, Any]], list[dict[str, Any]]]:
+    """The learning events folded: segment index -> the segment with its latest verdict, and the reports."""
+    segments: dict[int, dict[str, Any]] = {}
+    reports = []
+    for event in events:
+        if event["kind"] == "segment":
+            segments[event["index"]] = {**event, "verdict": "pending"}
+        elif event["kind"] == "verdict":
+            segments[event["index"]]["verdict"] = event["verdict"]
+        else:
+            reports.append(event)
+    return segments, reports
+
+
+def _segments_html(segments: dict[int, dict[str, Any]]) -> str:
+    """Every segment seen, with its times, hand, object, linked objects and verdict; the remembered ones numbered."""
+    remembered = [i for i, s in segments.items() if s["verdict"] == "remembered"]
+    lines = []
+    for index, segment in segments.items():
+        verdict = (f"remembered as demonstration {remembered.index(index) + 1}" if index in remembered
+                   else _verdict(segment["verdict"]))
+        linked = ", ".join(f"{role} {name}" for role, name in sorted(segment["linked"].items()))
+        lines.append(f"<li><b>{segment['start']:.2f}-{segment['end']:.2f} s</b> "
+                     f"{html.escape(segment['hand'].replace('_', ' '))} moves {html.escape(segment['moved'])} "
+                     f"({html.escape(linked)}): {html.escape(verdict)}</li>")
+    items = "".join(lines) or "<li>none yet</li>"
+    return f"<b>Segments seen</b><ol style='margin:2px 0;padding-left:18px'>{items}</ol>"
+
+
+def _reports_html(reports: list[dict[str, Any]]) -> str:
+    """A table row per remembered demonstration: the selected space and its score, the metric, what became of the skill."""
+    rows = []
+    for report in reports:
+        best = next(iter(report["ranking"]), None)
+        metric = "-" if report["metric"] is None else f"{report['metric']:.2f}"
+        chosen = "-" if report["skill"] is None else report["skill"]["task_space"]
+        score = f" ({report['ranking'][best]:.1f})" if best else ""
+        skill = "learned anew" if report["relearned"] else "updated" if report["skill"] else "-"
+        rows.append(f"<tr><td>{report['count']}</td><td>{html.escape(chosen)}{score}</td><td>{metric}</td>"
+                    f"<td>{skill}</td></tr>")
+    header = ("<tr><th align=left>n</th><th align=left>selected space (C)</th><th align=left>metric</th>"
+              "<th align=left>skill</th></tr>")
+    return ("<b>After each remembered demonstration</b><table style='width:100%;border-collapse:collapse'>"
+            f"{header}{''.join(rows)}</table>")
 
 
 def _track(name: str, shape: Shape, rows: np.ndarray, offset: np.ndarray) -> BodyTrack:
