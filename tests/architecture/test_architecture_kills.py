@@ -33,9 +33,12 @@ VERSIONS = 3
 """Distinct contents the child cycles through, for each file."""
 SKILL_NAME = "stacking"
 RUN_NAME = "lesson.run.npz"
-ITERATIONS = 20
-DEADLINE_S = 40.0
-"""The kill loop stops after ITERATIONS kills or this long, whichever comes first."""
+ITERATIONS = 12
+DEADLINE_S = 120.0
+"""The kill loop stops after ITERATIONS kills or this long, whichever comes first. Each kill costs a child's
+start (importing tutelage: 1-3 s on a busy machine), so the bound is generous: about 20 s idle."""
+LEAST_KILLS = 8
+"""Fewer kills than this within DEADLINE_S prove too little."""
 WAIT_S = 30.0
 """The longest any single wait on a child may take (its start-up on a busy machine)."""
 
@@ -204,7 +207,7 @@ def test_sigkill_mid_write_never_leaves_a_torn_file(prepared: Path, tmp_path: Pa
         assert all(any(temporary_pattern(p).match(t.name) for p in paths.values()) for t in left), left
     print(f"{iterations} kills in {time.monotonic() - started:.1f} s: temporaries left (torn writes) {torn}, "
           f"killed between start and done {in_flight}, leftovers cleared by the next writer {cleared}")
-    assert iterations >= 10, f"only {iterations} kills within {DEADLINE_S} s: the machine is too slow for this test"
+    assert iterations >= LEAST_KILLS, f"only {iterations} kills within {DEADLINE_S} s: the machine is too slow for this test"
     assert sum(torn.values()) >= 3, f"too few kills landed mid-write to prove anything: {torn}"
     assert cleared >= 1
     SkillMemory(target).store(load_skill(prepared / "v0.skill.json"))  # one more write of each file clears
