@@ -32,15 +32,6 @@ each is left out wherever it is in the result. Nothing else may differ between r
 SWEEP_LEAVES_OUT = ("log",)
 """What `sweep.run_one` drops from a successful run's result (its progress log), so a pool's result lacks it."""
 
-TINY_SCRIPT = """\
-[scene]
-builtin = "attention"
-
-[[steps]]
-do = "wait"
-seconds = 0.3
-"""
-
 
 @dataclass(frozen=True)
 class Case:
@@ -132,12 +123,10 @@ def run_here(path: Path, argv: list[str]) -> dict[str, Any]:
 
 
 @pytest.mark.parametrize("case", CASES)
-def test_the_same_run_gives_the_same_result_serially_and_in_the_pool(case: Case, tmp_path: Path):
+def test_the_same_run_gives_the_same_result_serially_and_in_the_pool(case: Case, tmp_path: Path, tiny_script: Path):
     """Every (option value, seed) of `case` run twice in this process gives one result, and the sweep's process
     pool gives that result too (without the log it leaves out)."""
-    script = tmp_path / "tiny.toml"
-    script.write_text(TINY_SCRIPT)
-    argv = [str(script) if arg == "SCRIPT" else arg for arg in case.argv]
+    argv = [str(tiny_script) if arg == "SCRIPT" else arg for arg in case.argv]
     serial = {}
     for value, seed in case.runs():
         options = [*argv, *([f"--{case.option}", value] if case.option else []), "--seed", str(seed)]

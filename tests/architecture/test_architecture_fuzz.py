@@ -613,7 +613,7 @@ def mutated_arrays(draw, array: np.ndarray) -> np.ndarray:
     odd = draw(st.sampled_from([np.nan, np.inf, -1, 0, 2**40, -(2**40)]))
     try:
         changed.flat[draw(st.integers(0, array.size - 1))] = odd
-    except (OverflowError, ValueError):
+    except (OverflowError, ValueError):  # the dtype cannot hold the odd value (NaN in integers): left as it was
         pass
     return changed
 

@@ -18,23 +18,6 @@ from tutelage.architecture.cli import UsageError
 from tutelage.architecture.scenario_runs import tracker_settings
 from tutelage.architecture.sweep_summary import summarise, wilson_interval
 
-TINY_SCRIPT = """\
-[scene]
-builtin = "attention"
-
-[[steps]]
-do = "wait"
-seconds = 0.3
-"""
-
-
-@pytest.fixture
-def tiny_script(tmp_path: Path) -> Path:
-    path = tmp_path / "tiny.toml"
-    path.write_text(TINY_SCRIPT)
-    return path
-
-
 def sweep_args(*argv: str) -> argparse.Namespace:
     return cli.parser().parse_args(["sweep", *argv])
 
