@@ -53,3 +53,23 @@ def test_raising_the_second_hand_counts_lowering_one_does_not():
 def test_no_tutor_no_posture():
     recognizer = PostureRecognizer()
     assert recognizer.update(None, 1.0) is None and recognizer.current == "none"
+
+
+def _unseen(tutor: TutorState, *hands: str, sag: float = 0.9) -> TutorState:
+    """The tutor model while the markers of `hands` are lost: those arms sink to `sag` [m]."""
+    parts = dict(tutor.parts)
+    for hand in hands:
+        parts[hand] = parts[hand] * np.array([1.0, 1.0, 0.0]) + np.array([0.0, 0.0, sag])
+    return TutorState(tutor.time, tutor.q, tutor.base, parts, tutor.seen - set(hands))
+
+
+def test_a_lost_marker_neither_lowers_nor_raises_a_hand():
+    recognizer = PostureRecognizer()
+    down, left = _tutor(0.8, 0.8), _tutor(1.8, 0.8)
+    lost_while_raised = _unseen(left, "left_hand")
+    brief_sighting = [(down, 1.0), (left, 0.2), (lost_while_raised, 0.5), (left, 0.05), (down, 1.0)]
+    assert _feed(recognizer, brief_sighting) == ["left_hand_raised"], "a raise held while its marker is lost counts"
+    lost_mid_raise = [(left, 1.0), (lost_while_raised, 0.5), (left, 1.0), (down, 1.0)]
+    assert _feed(recognizer, lost_mid_raise) == ["left_hand_raised"], "one raise, whatever the marker did during it"
+    lost_while_down = _unseen(_tutor(0.8, 0.8), "left_hand", sag=1.9)
+    assert _feed(recognizer, [(lost_while_down, 1.0)]) == [], "an unseen hand the model puts high is not a raise"

@@ -154,6 +154,9 @@ class SessionChart(StateChart):
 
     # actions
     def say_not_a_demonstration(self, signal: SegmentEnded) -> None:
+        if signal.why is not None:
+            self.host.log(f"That was not a demonstration: {signal.why}.")
+            return
         involved = ", ".join(signal.linked) or "no linked object"
         self.host.log(f"That was not a demonstration: it involved {involved}, not both L1 and L2.")
 

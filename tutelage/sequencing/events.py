@@ -73,12 +73,15 @@ class SegmentEnded(ChartEvent):
 
     linked: the linked objects (roles "L1", "L2", ...) the segment moved or related;
     it is a demonstration of an object movement only if it involves both of L1 and L2.
+    why: what made the segment no demonstration, if the segmentation found out (an
+    object not known throughout it, too little relative motion...).
     """
 
     trigger: ClassVar[str] = "segment_ended"
 
     start: float
     linked: tuple[str, ...] = ()
+    why: str | None = None
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "linked", tuple(self.linked))
@@ -87,8 +90,8 @@ class SegmentEnded(ChartEvent):
 
     @property
     def is_demonstration(self) -> bool:
-        """True if the segment involves both linked objects L1 and L2."""
-        return set(LINKED_PAIR) <= set(self.linked)
+        """True if the segment involves both linked objects L1 and L2 and nothing made it no demonstration."""
+        return self.why is None and set(LINKED_PAIR) <= set(self.linked)
 
 
 @dataclass(frozen=True)
