@@ -25,14 +25,16 @@ def _stream(carries, duration, seed):
     return times, hand + rng.normal(0, 0.002, hand.shape), cup + rng.normal(0, 0.002, cup.shape)
 
 
-def _online(times, hand, cup, in_air=None):
+def _online(times, hand, cup, in_air=None, hand_seen=None):
     segmenter = OnlineSegmenter({"right_hand": offline.HAND}, {"cup": (offline.CUP, np.zeros(3))})
     in_air = np.zeros(times.size, dtype=bool) if in_air is None else in_air
+    hand_seen = np.ones(times.size, dtype=bool) if hand_seen is None else hand_seen
     events = []
-    for t, h, c, up in zip(times, hand, cup, in_air):
+    for t, h, c, up, seen in zip(times, hand, cup, in_air, hand_seen):
         pose = np.eye(4)
         pose[:3, 3] = c
-        for event in segmenter.push(t, {"right_hand": h}, {"cup": pose}, airborne=("cup",) if up else ()):
+        hands = {"right_hand": h} if seen else {}
+        for event in segmenter.push(t, hands, {"cup": pose}, airborne=("cup",) if up else ()):
             events.append((t, event))
     return events
 
@@ -95,3 +97,14 @@ def test_a_segment_does_not_end_while_its_object_is_held_up():
     held_up = [e.kind for _, e in _online(times, hand, cup, in_air)]
     assert paused == ["started", "ended", "started", "ended"]
     assert held_up == ["started", "ended"]
+
+
+@pytest.mark.parametrize("lost_from", [1.45, 2.0], ids=["as the lift begins", "mid-carry"])
+def test_a_hand_unseen_for_half_a_second_neither_delays_nor_splits_the_segment(lost_from):
+    times, hand, cup = _stream([(0.5, [0.5, -0.3, offline.TABLE + 0.06])], 5.0, 0)
+    lost = (times > lost_from) & (times < lost_from + 0.5)  # a lost marker, as the tracker's dropouts
+    (start, end), gapped = [e for _, e in _online(times, hand, cup)], [e for _, e in _online(times, hand, cup, hand_seen=~lost)]
+    assert [e.kind for e in gapped] == ["started", "ended"]
+    assert min(lost_from, start.time) - 0.05 <= gapped[0].time <= start.time + 0.05, \
+        "a segment that shows right after a gap is stamped where the gap began, as it may have begun in it"
+    assert gapped[1].time == pytest.approx(end.time, abs=0.05)

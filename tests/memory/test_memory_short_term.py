@@ -26,3 +26,31 @@ def test_window_returns_the_recorded_trajectory_and_forgets_beyond_the_horizon()
     assert window.rotations["red"].shape == (26, 3, 3) and window.q.shape == (26, 16)
     with pytest.raises(ValueError, match="no snapshot between 0.50 s and 1.00 s"):
         memory.window(0.5, 1.0)
+
+
+def test_a_lost_markers_gap_is_marked_unsensed_and_bridged_between_sightings():
+    pom = PersistentObjectMemory(builtin_humanoid(), stacking_scene(0).objects)
+    memory = ShortTermMemory(rate=50.0)
+    for k in range(300):  # 3 s at 100 Hz; red moves along x at 0.1 m/s, its marker lost 1.0-1.8 s
+        t = 0.01 * k
+        pose = np.eye(4)
+        pose[:3, 3] = [0.4 + 0.1 * t, 0.2, 0.72]
+        pom.set_joint_positions(pom.tree.q, t)
+        if not 1.0 <= t < 1.8:
+            pom.observe("red", pose, t)
+        else:
+            pom.missed("red", t)
+        memory.record(pom)
+    window = memory.window(0.5, 2.5)
+    unsensed = window.times[~window.sensed["red"]]
+    assert unsensed.min() == pytest.approx(1.0 + 0.25, abs=0.03) and unsensed.max() < 1.8, \
+        "a held pose counts as sensed for SENSED_WITHIN, then not until the marker is back"
+    bridged, rotations = window.bridged("red")
+    gap = ~window.sensed["red"]
+    assert np.ptp(window.positions["red"][gap, 0]) == pytest.approx(0.0), "the POM holds the last pose meanwhile"
+    held = window.times - window.updated["red"] > 0.015  # the gap, and the held samples just before it
+    np.testing.assert_allclose(bridged[held, 0], 0.4 + 0.1 * window.times[held] - 0.1 * 0.04, atol=0.005)
+    np.testing.assert_allclose(bridged[~held], window.positions["red"][~held])
+    np.testing.assert_allclose(rotations, np.broadcast_to(np.eye(3), rotations.shape), atol=1e-9)
+    with pytest.raises(ValueError, match="green was never sensed"):
+        window.bridged("green")

@@ -243,11 +243,12 @@ class InteractiveSession:
             new.append(snapshot)
         events: list[ChartEvent] = []
         for snapshot in reversed(new):
-            hands = {part: x for part, x in snapshot.tutor.items() if part.endswith("_hand")}
+            hands = {part: x for part, x in snapshot.tutor.items() if part.endswith("_hand") and part in snapshot.sensed}
             known = {name: pose for name, pose in snapshot.objects.items() if np.all(np.isfinite(pose))}
+            sensed = {name: pose for name, pose in known.items() if name in snapshot.sensed}
             moving = {obj for _, obj in self.segmenter.open_segments if obj in known}
             airborne = [obj for obj in moving if support_gap_at(self.session.pom, obj, known) > REST_GAP]
-            found = self.segmenter.push(snapshot.time, hands, snapshot.objects, airborne)
+            found = self.segmenter.push(snapshot.time, hands, sensed, airborne)
             events += [self._segment_event(segment) for segment in found]
             self._segmented_until = snapshot.time
         return events

@@ -10,6 +10,10 @@ up in the air (the caller says which objects are, sample by sample): the hand an
 object move little while a bottle trickles its contents out, or at the top of an arc,
 but the demonstration goes on until the object stands on something again.
 
+Where a hand or an object was not sensed (a lost marker), f is not judged: such
+samples neither start nor end a segment, and a segment found right after such a gap
+(no longer than `merge_gap`) is stamped where the gap began, as it may have begun in it.
+
 f at a sample needs the smoothed velocities around it, so a sample is final only once
 half a velocity window of later samples has arrived: events come that much late
 (0.1 s by default), stamped with the time of the sample that crossed the threshold.
@@ -87,6 +91,7 @@ class OnlineSegmenter:
         self._final_until = -np.inf  # the last time whose f has been judged
         self._open: dict[tuple[str, str], _Open] = {}
         self._pending = 0
+        self._last_known: dict[tuple[str, str], float] = {}  # the last time f could be judged, per pair
         self.last_f: dict[tuple[str, str], float] = {}
 
     @property
@@ -100,8 +105,9 @@ class OnlineSegmenter:
     ) -> list[SegmentEvent]:
         """Add one sample: hand positions (3,) and object poses (4, 4), world frame.
 
-        Parts unknown at this instant (not sensed yet, hand occluded) are left out;
-        a pair missing at a sample is not evaluated there. `airborne` names the objects
+        Parts unknown at this instant (not sensed yet, a lost marker, an occluded hand)
+        are left out; a pair missing at a sample is not evaluated there, and that sample
+        neither starts nor ends its segment (the velocities around it bridge the gap). `airborne` names the objects
         held up off any support at this instant: their segments do not end here. Returns
         the events that became certain with this sample, in time order.
         """
@@ -149,8 +155,9 @@ class OnlineSegmenter:
         return sorted(events, key=lambda e: (e.time, e.hand, e.object))
 
     def _near(self, hand: str, obj: str, offset: np.ndarray) -> bool:
-        """Whether the hand is within the gate distance of the object at the latest sample."""
-        hand_position, pose = self._hands[-1].get(hand), self._objects[-1].get(obj)
+        """Whether the hand is within the gate distance of the object where each was last known."""
+        hand_position = next((sample[hand] for sample in reversed(self._hands) if hand in sample), None)
+        pose = next((sample[obj] for sample in reversed(self._objects) if obj in sample), None)
         if hand_position is None or pose is None:
             return False
         return float(np.linalg.norm(hand_position - pose[:3, 3] - pose[:3, :3] @ offset)) <= self.gate_distance
@@ -159,12 +166,12 @@ class OnlineSegmenter:
         self, times: np.ndarray, rows_in_buffer: np.ndarray, hand: str, hand_shape: Shape, obj: str, shape: Shape,
         offset: np.ndarray,
     ) -> np.ndarray:
-        """f at `times` (N,), the buffer's samples where `rows_in_buffer`, for one pair; 0 where not known."""
-        f = np.zeros(times.size)
+        """f at `times` (N,), the buffer's samples where `rows_in_buffer`, for one pair; NaN where not known."""
+        f = np.full(times.size, np.nan)
         indices = np.flatnonzero(rows_in_buffer)
         known = np.array([hand in self._hands[i] and obj in self._objects[i] for i in indices])
         if known.sum() < 5:
-            return f
+            return np.where(known, 0.0, np.nan)
         rows = np.flatnonzero(known)
         hand_positions = np.stack([self._hands[indices[i]][hand] for i in rows])
         poses = np.stack([self._objects[indices[i]][obj] for i in rows])
@@ -180,11 +187,17 @@ class OnlineSegmenter:
         pair = (hand, obj)
         events = []
         for time, value, in_air in zip(times[judged], f[judged], held_up[judged]):
+            if np.isnan(value):
+                continue  # the hand or the object was not sensed here: no sign either way
+            last_known = self._last_known.get(pair, -np.inf)
+            self._last_known[pair] = float(time)
             self.last_f[pair] = float(value)
             segment = self._open.get(pair)
             if segment is None:
                 if value >= self.params.start_threshold:
-                    self._open[pair] = _Open(float(time), reported=False)
+                    # right after a gap in sight, the movement may have begun in the gap
+                    after_gap = time - last_known <= self.merge_gap and time - last_known > 2.5 * self._period()
+                    self._open[pair] = _Open(last_known if after_gap else float(time), reported=False)
                 continue
             if in_air:
                 segment.below_since = None

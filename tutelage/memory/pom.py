@@ -32,8 +32,10 @@ from tutelage.description.robot import RobotDescription
 from tutelage.memory.filters import MedianLowPass
 from tutelage.kinematics.tree import WORLD, KinematicTree, RobotKinematics
 
-REAPPEARANCE_GAP = 1.0
-"""An object unseen for longer than this [s] restarts its filter where it is seen again."""
+REAPPEARANCE_GAP = 0.25
+"""An object unseen for longer than this [s] restarts its filter where it is seen again: the
+readings before the gap (a lost marker, missed camera frames) say where it was, not where
+it is, and a median over them would hold it back there."""
 GRIP_RISE = 0.01
 """[m] a covering tutor hand that rises this far above its lowest point has gripped what it covers."""
 MISS_GAP = 0.25

@@ -3,21 +3,40 @@
 Snapshots are taken at a fixed rate and kept for `horizon` seconds; `window(start,
 end)` returns a time window as arrays, which is what segmentation and the learning
 of demonstrations work on.
+
+The POM keeps an object where it was last seen while no sensor reports it (a lost
+marker, an occlusion), and the tutor model lets an unseen arm sink towards rest.
+Those are guesses, not sightings: each snapshot says which objects and tutor parts a
+sensor reported within the last `SENSED_WITHIN` seconds (`Snapshot.sensed`), so that
+what works on the history can tell the two apart. An object the POM moves with the
+tutor's hand that covers it (its occlusion filter) counts as sensed: that estimate
+follows the hand a sensor sees. `Window.bridged` fills an object's gaps in sight.
 """
 
 from __future__ import annotations
 
 from collections import deque
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
+from scipy.spatial.transform import Rotation, Slerp
 
 from tutelage.memory.pom import PersistentObjectMemory
+
+SENSED_WITHIN = 0.25
+"""An object a sensor reported at most this long ago [s] counts as sensed: longer than the
+camera's frame period and the tracker's latency, shorter than a lost marker's gap. It
+equals the tutor model's `stale`, which decides the same for the tutor's parts."""
 
 
 @dataclass(frozen=True)
 class Snapshot:
-    """The POM at one instant: object poses (4, 4), tutor parts (3,), robot joints (nv,), linked objects."""
+    """The POM at one instant: object poses (4, 4), tutor parts (3,), robot joints (nv,), linked objects.
+
+    `sensed` names the objects and tutor parts a sensor reported lately (see the module
+    docstring); the others' poses are the POM's guesses. `updated` holds when a sensor
+    last reported each object [s].
+    """
 
     time: float
     objects: dict[str, np.ndarray]
@@ -25,6 +44,8 @@ class Snapshot:
     tutor: dict[str, np.ndarray]
     q: np.ndarray
     linked: dict[str, str | None]
+    sensed: frozenset[str] = frozenset()
+    updated: dict[str, float] = field(default_factory=dict)
 
 
 @dataclass(frozen=True)
@@ -37,6 +58,8 @@ class Window:
         rotations: object name -> world rotations, shape (N, 3, 3).
         tutor: tutor part -> world positions, shape (N, 3).
         q: robot joint angles, shape (N, nv).
+        sensed: object or tutor part -> whether a sensor reported it lately, shape (N,) bool.
+        updated: object name -> when a sensor last reported it [s], shape (N,).
     """
 
     times: np.ndarray
@@ -44,6 +67,48 @@ class Window:
     rotations: dict[str, np.ndarray]
     tutor: dict[str, np.ndarray]
     q: np.ndarray
+    sensed: dict[str, np.ndarray]
+    updated: dict[str, np.ndarray]
+
+    def bridged(self, name: str) -> tuple[np.ndarray, np.ndarray]:
+        """Object `name`'s positions (N, 3) and rotations (N, 3, 3), with its gaps in sight filled in.
+
+        Through a stretch of samples no sensor saw, the POM held the pose of the last
+        sighting. The stretch, and the held samples before it, are interpolated between
+        that sighting (at its own time) and the first sample after the gap: positions
+        linearly, rotations by slerp. A gap at the end of the window stays held; one at
+        its start takes the first sighting.
+
+        Raises:
+            ValueError: if no sample of the object was sensed.
+        """
+        sensed = self.sensed.get(name)
+        if sensed is None or not sensed.any():
+            raise ValueError(f"{name} was never sensed between {self.times[0]:.2f} s and {self.times[-1]:.2f} s")
+        positions, rotations = self.positions[name].copy(), self.rotations[name].copy()
+        updated = self.updated[name]
+        for first, last in _runs(~sensed):
+            after = last + 1
+            if after == len(sensed):
+                continue
+            if first == 0:
+                positions[:after], rotations[:after] = positions[after], rotations[after]
+                continue
+            sighting = updated[first]
+            while first > 0 and updated[first - 1] == sighting:
+                first -= 1  # held samples of the same sighting
+            ends = np.array([sighting, self.times[after]])
+            at = self.times[first + 1:after]
+            for axis in range(3):
+                positions[first + 1:after, axis] = np.interp(at, ends, positions[[first, after], axis])
+            rotations[first + 1:after] = Slerp(ends, Rotation.from_matrix(rotations[[first, after]]))(at).as_matrix()
+        return positions, rotations
+
+
+def _runs(mask: np.ndarray) -> list[tuple[int, int]]:
+    """(first, last) indices of every stretch of True in `mask` (N,) bool."""
+    edges = np.diff(np.concatenate([[0], mask.astype(np.int8), [0]]))
+    return list(zip(np.flatnonzero(edges == 1), np.flatnonzero(edges == -1) - 1))
 
 
 class ShortTermMemory:
@@ -61,6 +126,10 @@ class ShortTermMemory:
         if self.snapshots and pom.time - self.snapshots[-1].time < self.period - 1e-9:
             return
         tutor = {} if pom.tutor is None else {part: p.copy() for part, p in pom.tutor.parts.items()}
+        sensed = {name for name, record in pom.objects.items()
+                  if pom.time - record.last_update <= SENSED_WITHIN or record.carry is not None}
+        if pom.tutor is not None:
+            sensed |= pom.tutor.seen
         self.snapshots.append(
             Snapshot(
                 pom.time,
@@ -69,6 +138,8 @@ class ShortTermMemory:
                 tutor,
                 pom.tree.q.copy(),
                 dict(pom.linked),
+                frozenset(sensed),
+                {name: record.last_update for name, record in pom.objects.items()},
             )
         )
 
@@ -92,6 +163,8 @@ class ShortTermMemory:
             rotations={n: p[:, :3, :3] for n, p in poses.items()},
             tutor={part: np.stack([s.tutor.get(part, nan_point) for s in chosen]) for part in parts},
             q=np.stack([s.q for s in chosen]),
+            sensed={key: np.array([key in s.sensed for s in chosen]) for key in [*names, *parts]},
+            updated={n: np.array([s.updated.get(n, np.nan) for s in chosen]) for n in names},
         )
 
     def linked_at(self, time: float) -> dict[str, str | None]:

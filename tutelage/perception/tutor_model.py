@@ -4,9 +4,10 @@ The 3-D positions of the tutor's head and hands, as sensors report them to the P
 form a 9-D task that inverse kinematics projects onto the posture of a model of the
 tutor's upper body (the same human model file the world's tutor is built from). Joint
 limits and joint speed limits keep the model from moving unnaturally fast, so the
-model filters the hands realistically while a sensor loses them (occlusion): a part
-not seen for `stale` seconds drops out of the task and the model holds it where its
-posture puts it. The fitted posture is written back to the POM: `pom.tutor` and the
+model filters the hands realistically while a sensor loses them (occlusion, a lost
+marker): a part not seen for `stale` seconds drops out of the task, and the arm of an
+unseen hand holds its posture until the hand is seen again; a seen arm's joints are
+drawn weakly towards rest, which only settles its redundancy. The fitted posture is written back to the POM: `pom.tutor` and the
 tree nodes "tutor.head", "tutor.left_hand", "tutor.right_hand", "tutor.left_shoulder"
 and "tutor.right_shoulder".
 
@@ -45,15 +46,12 @@ class TutorModel:
         self.kinematics = TutorKinematics(description, dt)
         model = self.kinematics.kinematics
         nv = model.nv
-        arm_joints = {model.joint_index(j) for arm in description.arms.values() for j in arm.joints}
-        trunk = [i for i in range(nv) if i not in arm_joints]
-        arms = sorted(arm_joints)
-        rest = self.kinematics.rest
+        arm_joints = {f"{side}_hand": [model.joint_index(j) for j in arm.joints] for side, arm in description.arms.items()}
+        trunk = [i for i in range(nv) if all(i not in joints for joints in arm_joints.values())]
         # The trunk keeps upright unless the head is seen elsewhere; the arms go where the hands are.
-        self._postures = [
-            Goal(Posture(trunk, nv, name="tutor model trunk"), rest[trunk], 0.3),
-            Goal(Posture(arms, nv, name="tutor model arms"), rest[arms], 0.03),
-        ]
+        self._trunk = Goal(Posture(trunk, nv, name="tutor model trunk"), self.kinematics.rest[trunk], 0.3)
+        self._arms = {hand: (joints, Posture(joints, nv, name=f"tutor model {hand.replace('_hand', '')} arm"))
+                      for hand, joints in arm_joints.items()}
         self.base: np.ndarray | None = None
 
     @property
@@ -72,7 +70,8 @@ class TutorModel:
             kinematics.place(self.base)
             for part in PARTS:
                 self.pom.tree.add(f"tutor.{part}", WORLD, np.eye(4))
-        goals = self._postures + [kinematics.part_goal(part, position) for part, position in fresh.items()]
+        goals = [self._trunk, *self._arm_goals(fresh)]
+        goals += [kinematics.part_goal(part, position) for part, position in fresh.items()]
         q = kinematics.step(goals)
         parts = {part: kinematics.world_position(kinematics.frame(part)) for part in PARTS}
         for part, position in parts.items():
@@ -82,3 +81,9 @@ class TutorModel:
         state = TutorState(time, q.copy(), self.base.copy(), parts, frozenset(fresh))
         self.pom.tutor = state
         return state
+
+    def _arm_goals(self, fresh: dict[str, np.ndarray]) -> list[Goal]:
+        """Each arm's posture goal: weakly towards rest while its hand is seen, holding still while not."""
+        rest, q = self.kinematics.rest, self.kinematics.q
+        return [Goal(posture, rest[joints], 0.03) if hand in fresh else Goal(posture, q[joints].copy(), 1.0)
+                for hand, (joints, posture) in self._arms.items()]

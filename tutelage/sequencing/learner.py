@@ -92,9 +92,13 @@ def demonstration_from_memory(
     window = memory.window(last_rest(memory, pom, moved, start), end)
     tracks = []
     for name in (l1, l2):
-        positions, rotations = window.positions.get(name), window.rotations.get(name)
+        positions = window.positions.get(name)
         if positions is None or not np.all(np.isfinite(positions)):
             raise NotADemonstration(f"{label}: {name} was not known throughout {start:.2f}-{end:.2f} s")
+        try:
+            positions, rotations = window.bridged(name)  # a lost marker's gap, not the POM's held pose
+        except ValueError as why:
+            raise NotADemonstration(f"{label}: {why}") from None
         description = pom.description(name)
         features = {f: description.feature_point(f) for f in FEATURE_POINTS}
         tracks.append(ObjectTrack(positions, rotations, features))
