@@ -100,6 +100,13 @@ def test_a_demonstration_that_ends_where_it_began_counts_only_if_it_turned_the_o
             demonstration_from_memory(memory, pom, 1.0, 5.98, "red", "d")
 
 
+def test_a_shake_whose_lift_the_sensors_missed_is_no_demonstration():
+    pom, memory = _carry(back=True, lost=(0.95, 1.6))  # the marker is lost as the shake lifts red 7 cm
+    with pytest.raises(NotADemonstration, match="red ended 0.0 cm from where it began"):
+        # the segment shows only once red is seen again; the pose the POM held meanwhile is not a rest
+        demonstration_from_memory(memory, pom, 1.65, 5.98, "red", "d")
+
+
 def test_an_object_knocked_over_lies_on_the_table_it_is_not_in_the_air():
     table = Table()
     pom = PersistentObjectMemory(ROBOT, known_objects=stacking_scene(0).objects, static=[table_element(table)])
@@ -111,12 +118,13 @@ def test_an_object_knocked_over_lies_on_the_table_it_is_not_in_the_air():
     assert support_gap_at(pom, "red", {"red": upright_above}) == pytest.approx(0.028, abs=0.002)
 
 
-def _carry(steep: bool = False, back: bool = False, turn: float = 0.0) -> tuple[PersistentObjectMemory, ShortTermMemory]:
+def _carry(steep: bool = False, back: bool = False, turn: float = 0.0,
+           lost: tuple[float, float] = (np.inf, np.inf)) -> tuple[PersistentObjectMemory, ShortTermMemory]:
     """1 s standing on the table, then red goes up and over onto green in 2 s (or out and back in 4 s), 1 s still.
 
     `steep`: it leaves the table steeply, 4.6 cm up after 0.1 s (as a hand's correlation
     with it rises only then). With `back` it ends where it stood, turned by `turn` [rad]
-    about x halfway.
+    about x halfway. Red's marker is lost from `lost[0]` to `lost[1]` [s].
     """
     table = Table()
     pom = PersistentObjectMemory(ROBOT, known_objects=stacking_scene(0).objects, static=[table_element(table)])
@@ -134,7 +142,10 @@ def _carry(steep: bool = False, back: bool = False, turn: float = 0.0) -> tuple[
         angle = turn * np.sin(np.pi * s)
         pose[:3, :3] = [[1, 0, 0], [0, np.cos(angle), -np.sin(angle)], [0, np.sin(angle), np.cos(angle)]]
         pom.set_joint_positions(pom.tree.q, t)
-        pom.observe("red", pose, t)
+        if lost[0] <= t < lost[1]:
+            pom.missed("red", t)
+        else:
+            pom.observe("red", pose, t)
         pom.observe("green", pose_at(0.45, -0.10, table.height), t)
         pom.bind({"L1": "red", "L2": "green"})
         memory.record(pom)

@@ -118,26 +118,47 @@ def demonstration_from_memory(
 
 
 def last_rest(memory: ShortTermMemory, pom: PersistentObjectMemory, moved: str, start: float) -> float:
-    """The latest snapshot time [s] in [start - `LOOK_BACK`, start] at which `moved` stood on something; start if none."""
-    for snapshot in reversed(memory.snapshots):
-        if snapshot.time > start + 1e-9:
-            continue
-        if snapshot.time < start - LOOK_BACK:
-            break
-        known = {name: pose for name, pose in snapshot.objects.items() if np.all(np.isfinite(pose))}
-        if moved in known and support_gap_at(pom, moved, known) <= REST_GAP:
-            return snapshot.time
+    """The latest snapshot time [s] in [start - `LOOK_BACK`, start] at which `moved` stood on something; start if none.
+
+    The poses are those of `world_poses`: a pose the POM merely held while a marker was
+    lost is no evidence that the object still stood there.
+    """
+    try:
+        window = memory.window(start - LOOK_BACK, start)
+    except ValueError:
+        return start
+    poses = world_poses(window)
+    if moved not in poses:
+        return start
+    for sample in range(len(window.times) - 1, -1, -1):
+        if support_gap_at(pom, moved, {name: track[sample] for name, track in poses.items()}) <= REST_GAP:
+            return float(window.times[sample])
     return start
 
 
 def support_gap(window: Window, pom: PersistentObjectMemory, moved: str, sample: int = -1) -> float:
     """[m] how far `moved` is above the nearest surface under it, at the window's `sample` (see `support_gap_at`)."""
+    return support_gap_at(pom, moved, {name: track[sample] for name, track in world_poses(window).items()})
+
+
+def world_poses(window: Window) -> dict[str, np.ndarray]:
+    """Every object's world poses (N, 4, 4) over `window`, its gaps in sight bridged (`Window.bridged`).
+
+    An object no sensor saw in the window keeps the poses the POM held (NaN where it did
+    not know it yet); one it never knew there is left out.
+    """
     poses = {}
     for name, positions in window.positions.items():
-        if np.all(np.isfinite(positions[sample])):
-            poses[name] = np.eye(4)
-            poses[name][:3, :3], poses[name][:3, 3] = window.rotations[name][sample], positions[sample]
-    return support_gap_at(pom, moved, poses)
+        if not np.isfinite(positions).any():
+            continue
+        try:
+            positions, rotations = window.bridged(name)
+        except ValueError:
+            rotations = window.rotations[name]
+        track = np.broadcast_to(np.eye(4), (len(window.times), 4, 4)).copy()
+        track[:, :3, :3], track[:, :3, 3] = rotations, positions
+        poses[name] = track
+    return poses
 
 
 def support_gap_at(pom: PersistentObjectMemory, moved: str, poses: Mapping[str, np.ndarray]) -> float:
