@@ -145,6 +145,13 @@ def test_a_segment_without_both_linked_objects_is_not_a_demonstration(chart, hos
     assert "not a demonstration" in host.lines[-1] and "L1" in host.lines[-1]
 
 
+def test_a_segment_the_segmentation_found_wanting_is_not_a_demonstration_and_says_why(chart, host):
+    chart.dispatch(SegmentStarted(0.0))
+    chart.dispatch(SegmentEnded(2.0, 0.0, ("L1", "L2"), why="red ended 0.4 cm from where it began relative to green"))
+    assert active_configuration(chart) == ["observing", "watching"]
+    assert host.lines[-1] == "That was not a demonstration: red ended 0.4 cm from where it began relative to green."
+
+
 def test_the_left_hand_while_confirming_remembers_and_learns(chart, host):
     learned(chart)
     assert host.learned == 1 and active_configuration(chart) == ["await_instruction"]

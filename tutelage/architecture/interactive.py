@@ -270,7 +270,7 @@ class InteractiveSession:
         except (NotADemonstration, ValueError) as why:
             record.verdict = f"not a demonstration: {why}"
             roles = tuple(r for r, o in linked.items() if o == found.object)
-            return SegmentEnded(found.time, found.start, roles, why=str(why))
+            return SegmentEnded(found.time, found.start, roles, why=str(why).removeprefix(f"{label}: "))
         self._pending = (record, label)
         return SegmentEnded(found.time, found.start, tuple(linked))
 
