@@ -225,6 +225,16 @@ def test_the_finished_sequence_returns_to_observing_with_its_outcome(chart, host
     assert host.running_states() == {"observing", "watching"}
 
 
+def test_taking_the_outcome_clears_it_and_the_chart_runs_on_to_the_next(chart):
+    learned(chart)
+    for _ in range(2):
+        posture(chart, Posture.LEFT)
+        for state in ONE_HANDED:
+            converge(chart, state)
+        assert chart.take_outcome() == "one_handed_done" and chart.outcome is None
+    assert chart.take_outcome() is None and active_configuration(chart) == ["observing", "watching"]
+
+
 def test_a_convergence_of_another_state_moves_nothing(chart):
     learned(chart)
     posture(chart, Posture.LEFT)

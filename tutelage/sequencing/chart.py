@@ -119,6 +119,11 @@ class SessionChart(StateChart):
         """Send a typed event; guards and actions receive it as `signal`."""
         self.send(event.trigger, signal=event)
 
+    def take_outcome(self) -> str | None:
+        """The outcome reached (None if none), cleared: a session that goes on runs to its next one."""
+        outcome, self.outcome = self.outcome, None
+        return outcome
+
     # entering a state starts its tasks, leaving it stops them
     def on_enter_state(self, state: State) -> None:
         for task in self.tasks.get(state.id, ()):
