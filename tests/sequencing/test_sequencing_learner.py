@@ -43,6 +43,16 @@ def test_a_skill_kept_in_its_space_is_updated_not_relearned():
         assert report.relearned == (space != previous)
 
 
+def test_it_keeps_only_the_last_demonstrations_and_counts_them_all():
+    learner = SkillLearner("stacking", kept=3)
+    demonstrations = synthetic.stacking_demonstrations(5, np.random.default_rng(4))
+    reports = [learner.remember(d) for d in demonstrations]
+    assert list(learner.demonstrations) == demonstrations[-3:]
+    assert [r.count for r in reports] == [1, 2, 3, 4, 5] and learner.remembered == 5
+    with pytest.raises(ValueError, match="at least 3"):
+        SkillLearner("stacking", kept=2)
+
+
 def test_a_forced_space_learns_from_the_first_demonstration():
     learner = SkillLearner("stacking", task_space="L1.center@L2.center")
     report = learner.remember(synthetic.stacking_demonstrations(1, np.random.default_rng(0))[0])

@@ -3,10 +3,11 @@
 A segment of the tutor's hand moving an object becomes a `Demonstration` on the
 linked objects L1 and L2 of that moment (`demonstration_from_memory`). The tutor then
 confirms it or not; each remembered demonstration goes to `SkillLearner.remember`,
-which ranks the task-space pool over all remembered demonstrations (eq. 8), learns the
-skill in the best space (from two demonstrations on), and from then on merges each new
-demonstration by the direct incremental update while the selection stays; if the best
-space changes, the skill is learned anew in it. After each it reports the ranking, the
+which ranks the task-space pool over the remembered demonstrations (eq. 8; the last
+`KEPT_DEMONSTRATIONS` of them), learns the skill in the best space (from two
+demonstrations on), and from then on merges each new demonstration by the direct
+incremental update while the selection stays; if the best space changes, the skill is
+learned anew in it. After each it reports the ranking, the
 metric of imitation and, beyond the paper, whether the robot should ask for another
 demonstration and why (`LearningReport.request`).
 
@@ -15,6 +16,7 @@ Ignored demonstrations never reach the learner, so they leave no trace in the sk
 
 from __future__ import annotations
 
+from collections import deque
 from collections.abc import Mapping
 from dataclasses import dataclass
 
@@ -36,6 +38,11 @@ from tutelage.memory.short_term import ShortTermMemory, Window
 
 MIN_DEMONSTRATIONS = 3
 """Fewer remembered demonstrations than this and the robot asks for another."""
+KEPT_DEMONSTRATIONS = 10
+"""The learner keeps the last this many remembered demonstrations: the pool is ranked, a skill learned
+anew and the metric taken over them; older ones live on in the skill through its incremental updates.
+Bounds a long session's memory, and the time a demonstration takes to learn from (the ranking's DTW
+grows faster than their number: 0.7 s for 10 synthetic stackings, 3.5 s for 22)."""
 CLEAR_LEAD = 1.15
 """The best space is clearly ahead when its score is this many times that of every space outside its
 mirror pair (and the spaces that tie with either: the same relation up to a constant offset)."""
@@ -177,7 +184,8 @@ class LearningReport:
 
     skill: the skill so far (None before two demonstrations, unless a space is forced).
     ranking: every positional space and its score C, best first (empty while unranked).
-    metric: the metric of imitation per sample over the remembered demonstrations.
+    count: how many demonstrations have been remembered so far.
+    metric: the metric of imitation per sample over the kept demonstrations.
     request: why the robot wants another demonstration, or None when it has enough.
     """
 
@@ -197,16 +205,23 @@ class SkillLearner:
         task_space: force this positional space instead of selecting one (ablation).
         include_angle: also select and model an angle space (pouring, footnote 1).
         seed: seeds the k-means initialisation.
+        kept: how many of the last remembered demonstrations it keeps (`KEPT_DEMONSTRATIONS`).
     """
 
-    def __init__(self, name: str, task_space: str | None = None, include_angle: bool = False, seed: int = 0) -> None:
+    def __init__(self, name: str, task_space: str | None = None, include_angle: bool = False, seed: int = 0,
+                 kept: int = KEPT_DEMONSTRATIONS) -> None:
         if task_space is not None:
             TaskSpace.parse(task_space)
         self.name = name
         self.task_space = task_space
         self.include_angle = include_angle
         self.seed = seed
-        self.demonstrations: list[Demonstration] = []
+        if kept < MIN_DEMONSTRATIONS:
+            raise ValueError(f"the learner must keep at least {MIN_DEMONSTRATIONS} demonstrations, got {kept}")
+        self.demonstrations: deque[Demonstration] = deque(maxlen=kept)
+        """The last `kept` remembered demonstrations."""
+        self.remembered = 0
+        """How many demonstrations it has remembered in all."""
         self.skill: LearnedSkill | None = None
         self.selection: PoolSelection | None = None
         """The pool scored over the remembered demonstrations (from two on)."""
@@ -215,7 +230,8 @@ class SkillLearner:
         """Learn from one more confirmed demonstration; see `LearningReport`."""
         demonstration.check_relative_motion()
         self.demonstrations.append(demonstration)
-        demos = self.demonstrations
+        self.remembered += 1
+        demos = list(self.demonstrations)
         ranking: dict[str, float] = {}
         relearned = False
         selection = None
@@ -231,7 +247,7 @@ class SkillLearner:
             else:
                 self.skill = update_skill(self.skill, demonstration)
         metric = mean_imitation_metric(self.skill, demos) if self.skill is not None else None
-        return LearningReport(len(demos), self.skill, ranking, metric, self._request(selection), relearned)
+        return LearningReport(self.remembered, self.skill, ranking, metric, self._request(selection), relearned)
 
     def _learn(self, demonstrations: list[Demonstration], space: str) -> LearnedSkill:
         if self.task_space is not None:
@@ -239,7 +255,7 @@ class SkillLearner:
         return learn_skill(demonstrations, self.name, include_angle=self.include_angle, seed=self.seed)
 
     def _request(self, selection: PoolSelection | None) -> str | None:
-        count = len(self.demonstrations)
+        count = self.remembered
         if count < MIN_DEMONSTRATIONS or selection is None:
             return f"only {count} demonstration{'s' if count > 1 else ''} so far; {MIN_DEMONSTRATIONS} are needed"
         ranking = {s.name: s.score for s in selection.positions}
