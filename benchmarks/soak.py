@@ -19,7 +19,9 @@ caches warm), rss_end_mb, rss_growth_mb (goal < 50); rss_full_mb and
 rss_growth_since_full_mb (from the first minute the short-term memory is full, "-"
 before: it fills for its horizon, 5 min, by design); short_term_snapshots / maxlen;
 rtf_first and rtf_last (simulated seconds per wall second over the first and the last
-`--window` minutes), rtf_ratio (last / first, goal within 20 % of 1); cycles (the tutor's
+`--window` minutes), rtf_ratio (last / first, goal within 20 % of 1); the same per CPU
+second of this process, cpu_rtf_first, cpu_rtf_last, cpu_rtf_ratio (the wall's figures
+also measure what else runs on the machine, these do not); cycles (the tutor's
 cycles played), reproductions (outcomes reached) and successes. Asserts nothing.
 Run: python benchmarks/soak.py [--minutes 30] [--seed 0] [--window 5] [--echo]
 """
@@ -132,12 +134,13 @@ def soak(minutes: float, seed: int, window: float, echo: bool = False) -> dict[s
                                      echo=print if echo else None)
     world, memory = interactive.session.world, interactive.session.perception.short_term
     cycles: list[Cycle] = []
-    chunks: list[tuple[float, float]] = []  # (simulated, wall) seconds of each minute
+    chunks: list[tuple[float, float, float]] = []  # (simulated, wall, CPU) seconds of each minute
     rss_start = rss_full = None
     began = time.perf_counter()
     try:
         for minute in range(1, math.ceil(minutes) + 1):
-            end, started, sim_started = min(minute, minutes) * MINUTE, time.perf_counter(), world.time
+            end, sim_started = min(minute, minutes) * MINUTE, world.time
+            started, cpu_started = time.perf_counter(), time.process_time()
             while world.time < end - 1e-9:
                 due = [c.time + SETTLE for c in cycles if c.success is None]
                 if interactive.run(min([end, *due]) - world.time) is not None:
@@ -145,14 +148,14 @@ def soak(minutes: float, seed: int, window: float, echo: bool = False) -> dict[s
                 for record in cycles:
                     if record.success is None and world.time >= record.time + SETTLE - 1e-9:
                         judge(interactive, record)
-            chunks.append((world.time - sim_started, time.perf_counter() - started))
+            chunks.append((world.time - sim_started, time.perf_counter() - started, time.process_time() - cpu_started))
             rss = rss_mb()
             rss_start = rss if rss_start is None else rss_start
             if rss_full is None and len(memory.snapshots) == memory.snapshots.maxlen:
                 rss_full = rss
             outcomes = " ".join(f"{c.outcome}:{'ok' if c.success else c.why or '?'}" for c in cycles[-3:])
             print(f"sim {world.time:7.1f} s  wall {time.perf_counter() - began:7.1f} s  "
-                  f"rtf {chunks[-1][0] / chunks[-1][1]:5.2f}  rss {rss:7.1f} MB  "
+                  f"rtf {rtf(chunks[-1:]):5.2f} (cpu {rtf(chunks[-1:], cpu=True):5.2f})  rss {rss:7.1f} MB  "
                   f"short-term {len(memory.snapshots)}/{memory.snapshots.maxlen}  "
                   f"cycles {played(interactive, one)}, reproductions {len(cycles)} (last: {outcomes or '-'})",
                   flush=True)
@@ -175,6 +178,9 @@ def soak(minutes: float, seed: int, window: float, echo: bool = False) -> dict[s
         "rtf_first": round(rtf(first), 3),
         "rtf_last": round(rtf(last), 3),
         "rtf_ratio": round(rtf(last) / rtf(first), 3),
+        "cpu_rtf_first": round(rtf(first, cpu=True), 3),
+        "cpu_rtf_last": round(rtf(last, cpu=True), 3),
+        "cpu_rtf_ratio": round(rtf(last, cpu=True) / rtf(first, cpu=True), 3),
         "cycles": played(interactive, one),
         "reproductions": len(cycles),
         "successes": sum(bool(c.success) for c in cycles),
@@ -187,9 +193,9 @@ def played(interactive: InteractiveSession, one: list[g.Gesture]) -> int:
     return (len(tutor.timeline) - (tutor.current is not None)) // len(one)
 
 
-def rtf(chunks: list[tuple[float, float]]) -> float:
-    """Simulated seconds per wall second over (simulated, wall) second pairs."""
-    return sum(sim for sim, _ in chunks) / sum(wall for _, wall in chunks)
+def rtf(chunks: list[tuple[float, float, float]], cpu: bool = False) -> float:
+    """Simulated seconds per wall second (per CPU second of this process, with `cpu`) over (simulated, wall, CPU) seconds."""
+    return sum(c[0] for c in chunks) / sum(c[2] if cpu else c[1] for c in chunks)
 
 
 def main() -> None:
