@@ -54,3 +54,21 @@ def test_a_lost_markers_gap_is_marked_unsensed_and_bridged_between_sightings():
     np.testing.assert_allclose(rotations, np.broadcast_to(np.eye(3), rotations.shape), atol=1e-9)
     with pytest.raises(ValueError, match="green was never sensed"):
         window.bridged("green")
+
+
+def test_a_snapshot_holds_read_only_rows_and_shares_what_did_not_change():
+    pom = PersistentObjectMemory(builtin_humanoid(), stacking_scene(0).objects)
+    memory = ShortTermMemory(rate=50.0)
+    pose = np.eye(4)
+    for k, x in enumerate([0.4, 0.5]):
+        pose[:3, 3] = [x, 0.2, 0.72]
+        pom.set_joint_positions(pom.tree.q, 0.02 * k)
+        pom.observe("red", pose, 0.02 * k)
+        memory.record(pom)
+    first, second = memory.snapshots
+    np.testing.assert_allclose(second.objects["red"], pom.pose("red"))
+    assert first.objects["red"][0, 3] < second.objects["red"][0, 3], "each snapshot has its own poses"
+    assert set(second.objects) == set(pom.objects) and second.updated["red"] == pytest.approx(0.02)
+    assert second.linked is first.linked and second.sensed is first.sensed
+    with pytest.raises(ValueError, match="read-only"):
+        second.objects["red"][0, 3] = 0.0

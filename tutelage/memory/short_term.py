@@ -11,11 +11,18 @@ sensor reported within the last `SENSED_WITHIN` seconds (`Snapshot.sensed`), so 
 what works on the history can tell the two apart. An object the POM moves with the
 tutor's hand that covers it (its occlusion filter) counts as sensed: that estimate
 follows the hand a sensor sees. `Window.bridged` fills an object's gaps in sight.
+
+A full memory holds 15 001 snapshots (5 min at 50 Hz), so a snapshot is kept compact:
+each kind of value (object poses, confidences, tutor parts, update times) lies in one
+read-only array behind a mapping by name (`Rows`), and the linked objects and the
+sensed set are shared with the snapshot before when they are the same. That is about
+2 KB a snapshot, 30 MB when full (as dicts of arrays, 4.6 KB and 70 MB).
 """
 
 from __future__ import annotations
 
 from collections import deque
+from collections.abc import Iterator, Mapping
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -29,23 +36,46 @@ camera's frame period and the tracker's latency, shorter than a lost marker's ga
 equals the tutor model's `stale`, which decides the same for the tutor's parts."""
 
 
-@dataclass(frozen=True)
+class Rows(Mapping[str, np.ndarray]):
+    """Names -> the rows of one read-only array: a snapshot's values of one kind, in one buffer.
+
+    `index` (name -> row) is shared by the snapshots with the same names.
+    """
+
+    __slots__ = ("_index", "_rows")
+
+    def __init__(self, index: Mapping[str, int], rows: np.ndarray) -> None:
+        rows.flags.writeable = False
+        self._index, self._rows = index, rows
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        return self._rows[self._index[name]]
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self._index)
+
+    def __len__(self) -> int:
+        return len(self._index)
+
+
+@dataclass(frozen=True, slots=True)
 class Snapshot:
     """The POM at one instant: object poses (4, 4), tutor parts (3,), robot joints (nv,), linked objects.
 
     `sensed` names the objects and tutor parts a sensor reported lately (see the module
     docstring); the others' poses are the POM's guesses. `updated` holds when a sensor
-    last reported each object [s].
+    last reported each object [s]. Read a snapshot, never change it: its values may be
+    shared with other snapshots.
     """
 
     time: float
-    objects: dict[str, np.ndarray]
-    confidence: dict[str, float]
-    tutor: dict[str, np.ndarray]
+    objects: Mapping[str, np.ndarray]
+    confidence: Mapping[str, float]
+    tutor: Mapping[str, np.ndarray]
     q: np.ndarray
     linked: dict[str, str | None]
     sensed: frozenset[str] = frozenset()
-    updated: dict[str, float] = field(default_factory=dict)
+    updated: Mapping[str, float] = field(default_factory=dict)
 
 
 @dataclass(frozen=True)
@@ -120,28 +150,43 @@ class ShortTermMemory:
         self.horizon = horizon
         self.period = 1.0 / rate
         self.snapshots: deque[Snapshot] = deque(maxlen=int(round(horizon * rate)) + 1)
+        self._indices: dict[str, tuple[tuple[str, ...], dict[str, int]]] = {}  # per kind: the last names, their index
 
     def record(self, pom: PersistentObjectMemory) -> None:
         """Take a snapshot of `pom` if one is due."""
         if self.snapshots and pom.time - self.snapshots[-1].time < self.period - 1e-9:
             return
-        tutor = {} if pom.tutor is None else {part: p.copy() for part, p in pom.tutor.parts.items()}
+        before = self.snapshots[-1] if self.snapshots else None
+        names = tuple(pom.objects)
+        objects = self._index("objects", names)
+        tutor: Mapping[str, np.ndarray] = {}
+        if pom.tutor is not None:
+            parts = tuple(pom.tutor.parts)
+            tutor = Rows(self._index("tutor", parts), np.array([pom.tutor.parts[p] for p in parts]).reshape(-1, 3))
         sensed = {name for name, record in pom.objects.items()
                   if pom.time - record.last_update <= SENSED_WITHIN or record.carry is not None}
         if pom.tutor is not None:
             sensed |= pom.tutor.seen
+        linked, seen = dict(pom.linked), frozenset(sensed)
         self.snapshots.append(
             Snapshot(
                 pom.time,
-                {name: pom.pose(name).copy() for name in pom.objects},
-                {name: pom.confidence(name) for name in pom.objects},
+                Rows(objects, np.array([pom.pose(name) for name in names]).reshape(-1, 4, 4)),
+                Rows(objects, np.array([pom.confidence(name) for name in names], dtype=float)),
                 tutor,
                 pom.tree.q.copy(),
-                dict(pom.linked),
-                frozenset(sensed),
-                {name: record.last_update for name, record in pom.objects.items()},
+                before.linked if before is not None and before.linked == linked else linked,
+                before.sensed if before is not None and before.sensed == seen else seen,
+                Rows(objects, np.array([pom.objects[name].last_update for name in names], dtype=float)),
             )
         )
+
+    def _index(self, kind: str, names: tuple[str, ...]) -> dict[str, int]:
+        """Name -> row for `names`, the same dict as long as the names of this kind stay the same."""
+        last = self._indices.get(kind)
+        if last is None or last[0] != names:
+            last = self._indices[kind] = (names, {name: row for row, name in enumerate(names)})
+        return last[1]
 
     def window(self, start: float, end: float) -> Window:
         """The snapshots with start <= time <= end as arrays.
