@@ -11,8 +11,9 @@ each outcome, the simulator judges the stacking (`check_stacking`, the objects t
 robot linked must be cyan and magenta).
 
 Prints a line every simulated minute (sim time, wall time, the minute's real-time
-factor, RSS, short-term memory snapshots / maxlen, the tutor's cycles played, the
-robot's reproductions and their outcomes), then one line per reproduction, a `held:`
+factor, RSS, short-term memory snapshots / maxlen, the wall seconds it spent learning
+(`SkillLearner.remember`, timed by wrapping it here) and in the garbage collector, the
+tutor's cycles played, the robot's reproductions and their outcomes), then one line per reproduction, a `held:`
 line (what grows with the session's length: entries and pickled size of each list),
 and a block of `key: value` lines: rss_start_mb (after the first minute, imports and
 caches warm), rss_end_mb, rss_growth_mb (goal < 50); rss_full_mb and
@@ -29,6 +30,7 @@ Run: python benchmarks/soak.py [--minutes 30] [--seed 0] [--window 5] [--echo]
 from __future__ import annotations
 
 import argparse
+import gc
 import math
 import os
 import pickle
@@ -36,6 +38,8 @@ import time
 from dataclasses import dataclass
 
 os.environ.setdefault("MUJOCO_GL", "egl")
+
+from session_rtf import Timer  # noqa: E402
 
 from tutelage.architecture.interactive import InteractiveSession  # noqa: E402
 from tutelage.architecture.learned_stacking import instruction  # noqa: E402
@@ -46,6 +50,7 @@ from tutelage.scenarios import gestures as g  # noqa: E402
 from tutelage.scenarios.scene import SceneDescription  # noqa: E402
 from tutelage.scenarios.success import check_stacking  # noqa: E402
 from tutelage.scenarios.tutor_script import SHIPPED_SCRIPTS, load_script  # noqa: E402
+from tutelage.sequencing.learner import SkillLearner  # noqa: E402
 
 SCRIPT = SHIPPED_SCRIPTS / "short_lesson.toml"
 DEMONSTRATED = (("red", "green"), ("blue", "yellow"))
@@ -107,6 +112,19 @@ def judge(interactive: InteractiveSession, record: Cycle) -> None:
         record.why = "" if measured.success else f"not stacked ({measured.horizontal_error * 1000:.0f} mm off)"
 
 
+class CollectorTime:
+    """Wall seconds [s] spent in Python's cyclic garbage collector while installed (a `gc.callbacks` entry)."""
+
+    def __init__(self) -> None:
+        self.seconds, self._began = 0.0, 0.0
+
+    def __call__(self, phase: str, info: dict[str, int]) -> None:
+        if phase == "start":
+            self._began = time.perf_counter()
+        else:
+            self.seconds += time.perf_counter() - self._began
+
+
 def held(interactive: InteractiveSession) -> dict[str, tuple[int, float]]:
     """What the session holds that grows with its length: entries and pickled size [KB] (a proxy of the memory) of each."""
     session = interactive.session
@@ -136,9 +154,14 @@ def soak(minutes: float, seed: int, window: float, echo: bool = False) -> dict[s
     cycles: list[Cycle] = []
     chunks: list[tuple[float, float, float]] = []  # (simulated, wall, CPU) seconds of each minute
     rss_start = rss_full = None
+    learning, collector = Timer(SkillLearner, "remember"), CollectorTime()
+    learning.install()
+    gc.callbacks.append(collector)
     began = time.perf_counter()
     try:
         for minute in range(1, math.ceil(minutes) + 1):
+            learning.reset()
+            collector.seconds = 0.0
             end, sim_started = min(minute, minutes) * MINUTE, world.time
             started, cpu_started = time.perf_counter(), time.process_time()
             while world.time < end - 1e-9:
@@ -157,10 +180,13 @@ def soak(minutes: float, seed: int, window: float, echo: bool = False) -> dict[s
             print(f"sim {world.time:7.1f} s  wall {time.perf_counter() - began:7.1f} s  "
                   f"rtf {rtf(chunks[-1:]):5.2f} (cpu {rtf(chunks[-1:], cpu=True):5.2f})  rss {rss:7.1f} MB  "
                   f"short-term {len(memory.snapshots)}/{memory.snapshots.maxlen}  "
+                  f"learning {learning.seconds:4.1f} s  gc {collector.seconds:4.2f} s  "
                   f"cycles {played(interactive, one)}, reproductions {len(cycles)} (last: {outcomes or '-'})",
                   flush=True)
     finally:
         interactive.close()
+        learning.uninstall()
+        gc.callbacks.remove(collector)
     for number, record in enumerate(cycles, start=1):
         print(f"cycle {number}: {record.outcome} at {record.time:.1f} s, success {record.success}"
               + (f" ({record.why})" if record.why else ""))
