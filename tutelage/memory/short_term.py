@@ -16,7 +16,7 @@ A full memory holds 15 001 snapshots (5 min at 50 Hz), so a snapshot is kept com
 each kind of value (object poses, confidences, tutor parts, update times) lies in one
 read-only array behind a mapping by name (`Rows`), and the linked objects and the
 sensed set are shared with the snapshot before when they are the same. That is about
-2 KB a snapshot, 30 MB when full (as dicts of arrays, 4.6 KB and 70 MB).
+2.3 KB a snapshot, 34 MB when full (as dicts of arrays, 4.6 KB and 70 MB).
 """
 
 from __future__ import annotations
