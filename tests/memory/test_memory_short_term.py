@@ -48,12 +48,16 @@ def test_a_lost_markers_gap_is_marked_unsensed_and_bridged_between_sightings():
     bridged, rotations = window.bridged("red")
     gap = ~window.sensed["red"]
     assert np.ptp(window.positions["red"][gap, 0]) == pytest.approx(0.0), "the POM holds the last pose meanwhile"
-    held = window.times - window.updated["red"] > 0.015  # the gap, and the held samples just before it
+    held = window.times - window.updated["red"] > 1e-9  # the gap, and the held samples just before it
     np.testing.assert_allclose(bridged[held, 0], 0.4 + 0.1 * window.times[held] - 0.1 * 0.04, atol=0.005)
     np.testing.assert_allclose(bridged[~held], window.positions["red"][~held])
     np.testing.assert_allclose(rotations, np.broadcast_to(np.eye(3), rotations.shape), atol=1e-9)
     with pytest.raises(ValueError, match="green was never sensed"):
         window.bridged("green")
+    inside = memory.window(1.4, 2.5)  # it begins in the gap: bridged from the sighting before it
+    gap = ~inside.sensed["red"]
+    assert gap[0]
+    np.testing.assert_allclose(inside.bridged("red")[0][gap, 0], 0.4 + 0.1 * inside.times[gap] - 0.1 * 0.04, atol=0.005)
 
 
 def test_a_snapshot_holds_read_only_rows_and_shares_what_did_not_change():

@@ -105,9 +105,9 @@ class Window:
 
         Through a stretch of samples no sensor saw, the POM held the pose of the last
         sighting. The stretch, and the held samples before it, are interpolated between
-        that sighting (at its own time) and the first sample after the gap: positions
-        linearly, rotations by slerp. A gap at the end of the window stays held; one at
-        its start takes the first sighting.
+        that sighting (at its own time, which may be before the window) and the first
+        sample after the gap: positions linearly, rotations by slerp. A gap at the end of
+        the window stays held; an object not known before its gap is where it first shows.
 
         Raises:
             ValueError: if no sample of the object was sensed.
@@ -121,17 +121,16 @@ class Window:
             after = last + 1
             if after == len(sensed):
                 continue
-            if first == 0:
-                positions[:after], rotations[:after] = positions[after], rotations[after]
-                continue
             sighting = updated[first]
+            if not np.isfinite(sighting):  # not known before the gap: it is where it first shows
+                positions[first:after], rotations[first:after] = positions[after], rotations[after]
+                continue
             while first > 0 and updated[first - 1] == sighting:
                 first -= 1  # held samples of the same sighting
-            ends = np.array([sighting, self.times[after]])
-            at = self.times[first + 1:after]
+            ends, at = np.array([sighting, self.times[after]]), self.times[first:after]
             for axis in range(3):
-                positions[first + 1:after, axis] = np.interp(at, ends, positions[[first, after], axis])
-            rotations[first + 1:after] = Slerp(ends, Rotation.from_matrix(rotations[[first, after]]))(at).as_matrix()
+                positions[first:after, axis] = np.interp(at, ends, positions[[first, after], axis])
+            rotations[first:after] = Slerp(ends, Rotation.from_matrix(rotations[[first, after]]))(at).as_matrix()
         return positions, rotations
 
 
