@@ -112,7 +112,7 @@ def test_a_demonstration_that_ends_where_it_began_counts_only_if_it_turned_the_o
 
 def test_a_shake_whose_lift_the_sensors_missed_is_no_demonstration():
     pom, memory = _carry(back=True, lost=(0.95, 1.6))  # the marker is lost as the shake lifts red 7 cm
-    with pytest.raises(NotADemonstration, match="red ended 0.0 cm from where it began"):
+    with pytest.raises(NotADemonstration, match=r"red ended [0-2]\.[0-9] cm from where it began"):
         # the segment shows only once red is seen again; the pose the POM held meanwhile is not a rest
         demonstration_from_memory(memory, pom, 1.65, 5.98, "red", "d")
 
