@@ -8,7 +8,7 @@ from tutelage.kinematics.tasks import Position
 from tutelage.description.robot import builtin_humanoid
 from tutelage.kinematics.tree import WORLD
 from tutelage.architecture.session import table_element
-from tutelage.memory.pom import PersistentObjectMemory, TutorState, confidence
+from tutelage.memory.pom import PersistentObjectMemory, TutorState, confidence, without_spin
 from tutelage.scenarios.scene import attention_scene, stacking_scene
 
 
@@ -203,3 +203,35 @@ def test_an_axisymmetric_object_is_kept_without_spin_and_a_box_with_its_yaw():
     kept = memory.pose("red")[:3, :3]
     np.testing.assert_allclose(kept[:, 2], tilted[:3, 2], atol=1e-12)  # its axis as observed
     np.testing.assert_allclose(kept, Rotation.from_euler("y", 130, degrees=True).as_matrix(), atol=1e-12)  # no spin
+
+
+def _without_spin_by_rotvec(pose: np.ndarray) -> np.ndarray:
+    """`without_spin` as it was: the turn as a rotation vector, made a matrix by scipy (the reference)."""
+    z = pose[:3, 2]
+    axis = np.cross([0.0, 0.0, 1.0], z)
+    sin, cos = float(np.linalg.norm(axis)), float(z[2])
+    turn = axis / sin * np.arctan2(sin, cos) if sin > 1e-12 else np.array([np.pi if cos < 0.0 else 0.0, 0.0, 0.0])
+    out = pose.copy()
+    out[:3, :3] = Rotation.from_rotvec(turn).as_matrix()
+    return out
+
+
+def test_without_spin_in_closed_form_is_the_rotation_vectors_turn():
+    """On random rotations, near upright, near upside down and exactly either: the same matrix (to 1e-15), a
+    rotation, its z axis the pose's, turned about a horizontal axis (no spin about the world's z)."""
+    rng = np.random.default_rng(0)
+    rotations = list(Rotation.random(500, random_state=1).as_matrix())
+    for angle in (1e-9, 1e-6, 1e-3, np.pi - 1e-3, np.pi - 1e-6, np.pi - 1e-9):
+        axis = rng.normal(size=3)
+        rotations.append(Rotation.from_rotvec(angle * axis / np.linalg.norm(axis)).as_matrix())
+    rotations += [np.eye(3), np.diag([1.0, -1.0, -1.0]), np.diag([-1.0, 1.0, -1.0]), Rotation.from_euler("z", 2.0).as_matrix()]
+    for rotation in rotations:
+        pose = np.eye(4)
+        pose[:3, :3], pose[:3, 3] = rotation, rng.normal(size=3)
+        got, expected = without_spin(pose), _without_spin_by_rotvec(pose)
+        np.testing.assert_allclose(got, expected, rtol=0.0, atol=1e-15)
+        np.testing.assert_allclose(got[:3, :3] @ got[:3, :3].T, np.eye(3), atol=1e-12)
+        if rotation[2, 2] > -1.0 + 1e-9:
+            np.testing.assert_allclose(got[:3, 2], rotation[:, 2], atol=1e-12)
+        np.testing.assert_array_equal(got[:3, 3], pose[:3, 3])
+        assert abs(got[0, 1] - got[1, 0]) < 1e-12, "the turn's axis is horizontal"

@@ -25,11 +25,11 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.spatial.transform import Rotation
 
 from tutelage.description.objects import FEATURE_POINTS, ObjectDescription, Part
 from tutelage.description.robot import RobotDescription
 from tutelage.memory.filters import MedianLowPass
+from tutelage.kinematics.rotations import rotation_vector_matrix
 from tutelage.kinematics.tree import WORLD, KinematicTree, RobotKinematics
 
 REAPPEARANCE_GAP = 1.0
@@ -45,16 +45,20 @@ def without_spin(pose: np.ndarray) -> np.ndarray:
 
     That is the frame an object symmetric about its z axis has: its axis as observed,
     no spin about it. Upright, it is the world's orientation.
+
+    The turn is about e_z x z = (-z_y, z_x, 0) by atan2(|e_z x z|, z_z), in plain floats
+    (`rotation_vector_matrix`: scipy's matrix, bit for bit); the loop calls this for every
+    observation of an axisymmetric object.
     """
-    z = pose[:3, 2]
-    axis = np.cross([0.0, 0.0, 1.0], z)
-    sin, cos = float(np.linalg.norm(axis)), float(z[2])
+    zx, zy, zz = float(pose[0, 2]), float(pose[1, 2]), float(pose[2, 2])
+    sin = math.sqrt(zy * zy + zx * zx)
     if sin > 1e-12:
-        turn = axis / sin * math.atan2(sin, cos)
+        angle = math.atan2(sin, zz)
+        turn = (-zy / sin * angle, zx / sin * angle, 0.0)
     else:
-        turn = np.array([math.pi if cos < 0.0 else 0.0, 0.0, 0.0])  # upright, or upside down: half a turn about x
+        turn = (math.pi if zz < 0.0 else 0.0, 0.0, 0.0)  # upright, or upside down: half a turn about x
     out = pose.copy()
-    out[:3, :3] = Rotation.from_rotvec(turn).as_matrix()
+    out[:3, :3] = rotation_vector_matrix(*turn)
     return out
 
 

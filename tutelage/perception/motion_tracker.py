@@ -14,8 +14,8 @@ from collections import deque
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.spatial.transform import Rotation
 
+from tutelage.kinematics.rotations import rotation_vector_matrix
 from tutelage.memory.pom import PersistentObjectMemory
 from tutelage.scenarios.world import World
 
@@ -109,7 +109,8 @@ class MotionTracker:
         if seen:
             noise = self.rng.normal(0.0, 1.0, (len(seen), 2, 3)) * np.array([[settings.position_noise], [settings.angle_noise]])
             poses = np.zeros((len(seen), 4, 4))
-            poses[:, :3, :3] = Rotation.from_rotvec(noise[:, 1]).as_matrix() @ rotations[seen]
+            turns = np.array([rotation_vector_matrix(*turn) for turn in noise[:, 1].tolist()])
+            poses[:, :3, :3] = turns @ rotations[seen]
             poses[:, :3, 3] = positions[seen] + noise[:, 0]
             poses[:, 3, 3] = 1.0
             objects = {self.tracked[k]: pose for k, pose in zip(seen, poses)}
