@@ -7,8 +7,11 @@ would come before `tutelage.rendering` could set `MUJOCO_GL`).
 
 import tutelage.rendering  # noqa: F401, I001
 
+import fcntl
 import json
+from collections.abc import Callable
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -81,12 +84,45 @@ class LessonRun:
     record: RunRecord
 
 
+def once_per_suite(tmp_path_factory, worker_id: str, name: str, produce: Callable[[Path], None]) -> Path:
+    """A folder that `produce(folder)` filled once for the whole suite, however many xdist workers ask for it.
+
+    Under xdist the workers share the session's temporary root: the first to ask takes a
+    lock there (`fcntl.flock`, released by the OS if it dies), produces, and marks the
+    folder done; the others wait on the lock and read what it produced ("Making
+    session-scoped fixtures execute only once", pytest-xdist's documentation). Without
+    xdist the folder is this session's own. A `produce` that raised is raised again, by
+    the worker that ran it; the next to ask produces afresh.
+    """
+    if worker_id == "master":
+        folder = tmp_path_factory.mktemp(name)
+        produce(folder)
+        return folder
+    root = tmp_path_factory.getbasetemp().parent
+    folder, done = root / name, root / f"{name}.done"
+    with open(root / f"{name}.lock", "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        try:
+            if not done.exists():
+                folder.mkdir(exist_ok=True)
+                produce(folder)
+                done.touch()
+        finally:
+            fcntl.flock(lock, fcntl.LOCK_UN)
+    return folder
+
+
 @pytest.fixture(scope="session")
-def short_lesson(tmp_path_factory) -> LessonRun:
+def short_lesson(tmp_path_factory, worker_id) -> LessonRun:
     """`tutelage run short_lesson.toml --learn stacking --result F --record R`: two demonstrations remembered,
-    the robot asks for a third, then stacks cyan onto magenta one-handed (seed 0)."""
-    folder = tmp_path_factory.mktemp("short_lesson")
-    result_file, run_file = folder / "result.json", folder / "lesson.run.npz"
-    status = cli.main(["run", "short_lesson.toml", "--learn", "stacking", "--quiet", "--result", str(result_file),
-                       "--record", str(run_file)])
-    return LessonRun(status, json.loads(result_file.read_text()), load_run(run_file))
+    the robot asks for a third, then stacks cyan onto magenta one-handed (seed 0). Run once for the suite
+    (`once_per_suite`); each worker reads the result and loads the run file."""
+
+    def produce(folder: Path) -> None:
+        status = cli.main(["run", "short_lesson.toml", "--learn", "stacking", "--quiet", "--result",
+                           str(folder / "result.json"), "--record", str(folder / "lesson.run.npz")])
+        (folder / "status").write_text(str(status))
+
+    folder = once_per_suite(tmp_path_factory, worker_id, "short_lesson", produce)
+    return LessonRun(int((folder / "status").read_text()), json.loads((folder / "result.json").read_text()),
+                     load_run(folder / "lesson.run.npz"))
