@@ -50,7 +50,20 @@ class MedianLowPass:
 
 
 def _median(readings: deque[np.ndarray]) -> np.ndarray:
-    """Element-wise median of a few readings, each shape (d,); `np.median` costs ten times more on such tiny arrays."""
+    """Element-wise median of a few readings, each shape (d,); `np.median` costs ten times more on such tiny arrays.
+
+    Of one, two or three readings (the usual window) it is picked with minima and maxima,
+    no sort: the same values as sorting, which only ever selects (and averages the middle
+    two of an even count, as here).
+    """
+    count = len(readings)
+    if count == 1:
+        return readings[0].copy()
+    if count == 2:
+        return 0.5 * (readings[0] + readings[1])
+    if count == 3:
+        a, b, c = readings
+        return np.maximum(np.minimum(a, b), np.minimum(np.maximum(a, b), c))
     ordered = np.sort(np.stack(readings), axis=0)
-    middle = len(ordered) // 2
-    return ordered[middle] if len(ordered) % 2 else 0.5 * (ordered[middle - 1] + ordered[middle])
+    middle = count // 2
+    return ordered[middle] if count % 2 else 0.5 * (ordered[middle - 1] + ordered[middle])

@@ -84,11 +84,13 @@ class Saliency:
         self._last_cue: dict[tuple[str, str], float] = {}
         self._still_since: dict[str, float] = {}
         self.cues: list[tuple[float, str, str]] = []
+        self._distances: dict[tuple[int, str], float] = {}
 
     def update(self, time: float) -> dict[str, str | None]:
         """Advance to `time` [s]: decay, apply the cues, re-sort, rebind; returns the linked objects."""
         dt = 0.0 if self._time is None else max(0.0, time - self._time)
         self._time = time
+        self._distances = {}  # hand-object distances of this update (poses and hands hold still during it)
         settings = self.settings
         tutor = self.pom.tutor
         hands = [] if tutor is None else [tutor.parts["left_hand"], tutor.parts["right_hand"]]
@@ -188,7 +190,18 @@ class Saliency:
         return near and self.hand_speed(side) > self.settings.move_speed
 
     def _distance(self, hand: np.ndarray, name: str) -> float:
-        """Distance [m] from a tutor hand's palm centre to the object's bounding cylinder, less the palm's half thickness."""
+        """Distance [m] from a tutor hand's palm centre to the object's bounding cylinder, less the palm's half thickness.
+
+        Computed once per update for each hand (one of the tutor's part arrays, alive all
+        update long: its id names it) and object; pointing and handling both ask.
+        """
+        key = (id(hand), name)
+        distance = self._distances.get(key)
+        if distance is None:
+            distance = self._distances[key] = self._distance_now(hand, name)
+        return distance
+
+    def _distance_now(self, hand: np.ndarray, name: str) -> float:
         pose = self.pom.pose(name)
         local = pose[:3, :3].T @ (hand - pose[:3, 3])
         proxy = self.pom.description(name).proxy
