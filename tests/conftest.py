@@ -10,7 +10,7 @@ import tutelage.rendering  # noqa: F401, I001
 import fcntl
 import json
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
 
@@ -24,6 +24,7 @@ from tutelage.description.robot import builtin_humanoid
 from tutelage.description.tutor import builtin_tutor
 from tutelage.learning import learn_skill, synthetic
 from tutelage.memory.procedural import ProceduralMemory
+from tutelage.scenarios.success import check_stacking
 from tutelage.scenarios.tutor_script import load_script
 from tutelage.viewer.recorder import RunRecorder
 from tutelage.viewer.run_record import RunRecord, load_run
@@ -64,15 +65,54 @@ def reproduced():
     return reproduce
 
 
+@dataclass(frozen=True)
+class Reproduced:
+    """What the tests read of an instructed session run to its outcome (`reproduce`), apart from the session.
+
+    Attributes:
+        top, bottom: the objects the instruction named (to stack `top` on `bottom`).
+        outcome: the chart's outcome ("one_handed_done", ...), or None.
+        roles: the linked objects' bindings, {"L1": object, ...}.
+        stacked: the simulator sees `top` on `bottom` (`check_stacking(...).success`).
+        chart: the chart recorder's entries, [{"t": s, "active": [state, ...]}, ...].
+    """
+
+    top: str
+    bottom: str
+    outcome: str | None
+    roles: dict[str, str]
+    stacked: bool
+    chart: list[dict[str, Any]]
+
+    @classmethod
+    def of(cls, interactive: InteractiveSession, top: str, bottom: str) -> "Reproduced":
+        return cls(top, bottom, interactive.chart.outcome, dict(interactive.roles),
+                   bool(check_stacking(interactive.session.world, top, bottom).success),
+                   [dict(entry) for entry in interactive.recorder.entries])
+
+
 @pytest.fixture(scope="session")
-def reproduced_one_handed() -> tuple[InteractiveSession, RunRecorder]:
-    """Cyan onto magenta, one-handed, with a skill in the mirror space L2.top@L1.bottom; recorded at 20 Hz for the viewer."""
-    interactive = instructed_session("one")
-    recorder = RunRecorder("stacking", {"hands": "one", "seed": 0})
-    interactive.session.observers.append(recorder)
-    reproduce(interactive, "L2.top@L1.bottom")
-    recorder.finish(interactive.summary())
-    return interactive, recorder
+def reproduced_facts():
+    """`Reproduced.of(interactive, top, bottom)`, for tests that run a reproduction themselves."""
+    return Reproduced.of
+
+
+@pytest.fixture(scope="session")
+def reproduced_one_handed(tmp_path_factory, worker_id) -> tuple[Reproduced, RunRecord]:
+    """Cyan onto magenta, one-handed, with a skill in the mirror space L2.top@L1.bottom; recorded at 20 Hz for the
+    viewer. Run once for the suite (`once_per_suite`): what it did (through JSON) and its run record (its file)."""
+
+    def produce(folder: Path) -> None:
+        interactive = instructed_session("one")
+        recorder = RunRecorder("stacking", {"hands": "one", "seed": 0})
+        interactive.session.observers.append(recorder)
+        reproduce(interactive, "L2.top@L1.bottom")
+        recorder.finish(interactive.summary())
+        recorder.record.save(folder / "run.npz")
+        (folder / "reproduced.json").write_text(json.dumps(asdict(Reproduced.of(interactive, *NEW_OBJECTS["blocks"]))))
+
+    folder = once_per_suite(tmp_path_factory, worker_id, "reproduced_one_handed", produce)
+    return Reproduced(**json.loads((folder / "reproduced.json").read_text())), load_run(folder / "run.npz")
 
 
 @dataclass(frozen=True)

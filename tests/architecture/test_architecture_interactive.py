@@ -1,8 +1,8 @@
 """The interactive session: the chart, the primitives and the learned skill in the simulator.
 
 The instructed sessions (the teaching scene with only the instruction played) come from
-the fixtures of `tests/conftest.py`; the one-handed reproduction is shared with the
-viewer's tests.
+the fixtures of `tests/conftest.py`; the one-handed reproduction is run once for the suite and shared with
+the viewer's tests (what it did, and its run record).
 """
 
 import numpy as np
@@ -17,13 +17,14 @@ from tutelage.viewer.recorder import RunRecorder
 STACKING_PAIR = {"L1.bottom@L2.top", "L2.top@L1.bottom"}
 
 
-def _assert_stacked_by_the_sequence(interactive, hands: str, top: str, bottom: str) -> None:
-    """The sequence ran reach first, the skill, return last, and the simulator sees `top` on `bottom`."""
+def _assert_stacked_by_the_sequence(reproduced, hands: str, top: str, bottom: str) -> None:
+    """The sequence ran reach first, the skill, return last, and the simulator sees `top` on `bottom`
+    (`reproduced`: what the session did, a `Reproduced` of tests/conftest.py)."""
     sequence = "one_handed" if hands == "one" else "bimanual"
-    assert interactive.chart.outcome == f"{sequence}_done"
-    assert interactive.roles == {"L1": top, "L2": bottom}
-    assert check_stacking(interactive.session.world, top, bottom).success
-    active = [entry["active"] for entry in interactive.recorder.entries]
+    assert reproduced.outcome == f"{sequence}_done"
+    assert reproduced.roles == {"L1": top, "L2": bottom}
+    assert (reproduced.top, reproduced.bottom) == (top, bottom) and reproduced.stacked
+    active = [entry["active"] for entry in reproduced.chart]
     not_steps = {f"{sequence}_{part}" for part in ("steps", "done", "stopped")}
     steps = [state for a in active for state in a if state.startswith(f"{sequence}_") and state not in not_steps]
     assert steps[0] == f"{sequence}_reach" and f"{sequence}_skill" in steps and steps[-1] == f"{sequence}_return"
@@ -55,14 +56,15 @@ def test_a_confirmed_segment_that_is_no_demonstration_at_learning_time_is_said_n
 
 @pytest.mark.slow
 def test_a_skill_in_the_mirror_space_stacks_new_objects_one_handed(reproduced_one_handed):
-    interactive, _ = reproduced_one_handed
-    _assert_stacked_by_the_sequence(interactive, "one", "cyan", "magenta")
+    reproduced, _ = reproduced_one_handed
+    _assert_stacked_by_the_sequence(reproduced, "one", "cyan", "magenta")
 
 
 @pytest.mark.slow
-def test_a_skill_in_the_other_space_of_the_pair_puts_the_candle_in_its_holder_bimanually(instructed, reproduced):
+def test_a_skill_in_the_other_space_of_the_pair_puts_the_candle_in_its_holder_bimanually(instructed, reproduced,
+                                                                                         reproduced_facts):
     interactive = reproduced(instructed("both", "candle"), "L1.bottom@L2.top")
-    _assert_stacked_by_the_sequence(interactive, "both", "candle", "holder")
+    _assert_stacked_by_the_sequence(reproduced_facts(interactive, "candle", "holder"), "both", "candle", "holder")
 
 
 @pytest.mark.slow
@@ -74,13 +76,14 @@ def test_a_skill_between_the_centres_misses_the_holders_cup_which_is_not_above_i
 
 
 @pytest.mark.slow
-def test_the_movement_optimised_while_the_robot_reaches_and_lifts_stacks_bimanually(instructed, reproduced):
+def test_the_movement_optimised_while_the_robot_reaches_and_lifts_stacks_bimanually(instructed, reproduced,
+                                                                                   reproduced_facts):
     """Planned ahead in the worker from the state predicted after the lift, then executed (or optimised again)."""
     interactive = instructed("both", optimise=True)
     recorder = RunRecorder("stacking", {"hands": "both", "movement": "optimised"})
     interactive.session.observers.append(recorder)
     reproduced(interactive, "L1.bottom@L2.top")
-    _assert_stacked_by_the_sequence(interactive, "both", "cyan", "magenta")
+    _assert_stacked_by_the_sequence(reproduced_facts(interactive, "cyan", "magenta"), "both", "cyan", "magenta")
     (movement,) = recorder.record.header["movements"]
     optimised = interactive.movement.optimised
     np.testing.assert_allclose(movement["optimised"]["attractors"], optimised.attractors[:, :3], atol=1e-5)

@@ -102,15 +102,14 @@ def test_a_taken_port_is_reported():
 
 @pytest.mark.slow
 def test_the_state_chart_panel_highlights_the_sessions_configuration_as_it_changes(viewer_of, reproduced_one_handed):
-    interactive, recorder = reproduced_one_handed
-    record = recorder.record
+    reproduced, record = reproduced_one_handed
     viewer = viewer_of(record)
     panels = {p.title: p for p in viewer.panels.panels}
 
     def highlighted() -> list[str]:
         return re.findall(r'data-state="([^"]+)" data-active="true"', panels["State chart"]._content)
 
-    entered = {tuple(entry["active"]): entry["t"] for entry in interactive.recorder.entries}
+    entered = {tuple(entry["active"]): entry["t"] for entry in reproduced.chart}
     skill = next(active for active in entered if "one_handed_skill" in active)
     sample = viewer.show(entered[skill] + 0.2)
     assert "State chart" in _folders(viewer)
