@@ -98,7 +98,7 @@ def reproduced_facts():
 
 
 @pytest.fixture(scope="session")
-def reproduced_one_handed(tmp_path_factory, worker_id) -> tuple[Reproduced, RunRecord]:
+def reproduced_one_handed(request, tmp_path_factory) -> tuple[Reproduced, RunRecord]:
     """Cyan onto magenta, one-handed, with a skill in the mirror space L2.top@L1.bottom; recorded at 20 Hz for the
     viewer. Run once for the suite (`once_per_suite`): what it did (through JSON) and its run record (its file)."""
 
@@ -111,7 +111,7 @@ def reproduced_one_handed(tmp_path_factory, worker_id) -> tuple[Reproduced, RunR
         recorder.record.save(folder / "run.npz")
         (folder / "reproduced.json").write_text(json.dumps(asdict(Reproduced.of(interactive, *NEW_OBJECTS["blocks"]))))
 
-    folder = once_per_suite(tmp_path_factory, worker_id, "reproduced_one_handed", produce)
+    folder = once_per_suite(request, tmp_path_factory, "reproduced_one_handed", produce)
     return Reproduced(**json.loads((folder / "reproduced.json").read_text())), load_run(folder / "run.npz")
 
 
@@ -124,7 +124,7 @@ class LessonRun:
     record: RunRecord
 
 
-def once_per_suite(tmp_path_factory, worker_id: str, name: str, produce: Callable[[Path], None]) -> Path:
+def once_per_suite(request, tmp_path_factory, name: str, produce: Callable[[Path], None]) -> Path:
     """A folder that `produce(folder)` filled once for the whole suite, however many xdist workers ask for it.
 
     Under xdist the workers share the session's temporary root: the first to ask takes a
@@ -134,7 +134,7 @@ def once_per_suite(tmp_path_factory, worker_id: str, name: str, produce: Callabl
     xdist the folder is this session's own. A `produce` that raised is raised again, by
     the worker that ran it; the next to ask produces afresh.
     """
-    if worker_id == "master":
+    if not hasattr(request.config, "workerinput"):  # not an xdist worker (-n 0, -p no:xdist)
         folder = tmp_path_factory.mktemp(name)
         produce(folder)
         return folder
@@ -153,7 +153,7 @@ def once_per_suite(tmp_path_factory, worker_id: str, name: str, produce: Callabl
 
 
 @pytest.fixture(scope="session")
-def short_lesson(tmp_path_factory, worker_id) -> LessonRun:
+def short_lesson(request, tmp_path_factory) -> LessonRun:
     """`tutelage run short_lesson.toml --learn stacking --result F --record R`: two demonstrations remembered,
     the robot asks for a third, then stacks cyan onto magenta one-handed (seed 0). Run once for the suite
     (`once_per_suite`); each worker reads the result and loads the run file."""
@@ -163,6 +163,6 @@ def short_lesson(tmp_path_factory, worker_id) -> LessonRun:
                            str(folder / "result.json"), "--record", str(folder / "lesson.run.npz")])
         (folder / "status").write_text(str(status))
 
-    folder = once_per_suite(tmp_path_factory, worker_id, "short_lesson", produce)
+    folder = once_per_suite(request, tmp_path_factory, "short_lesson", produce)
     return LessonRun(int((folder / "status").read_text()), json.loads((folder / "result.json").read_text()),
                      load_run(folder / "lesson.run.npz"))
