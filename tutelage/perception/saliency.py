@@ -60,6 +60,11 @@ class SaliencySettings:
     linked: int = 2
 
 
+def _norm(vector: np.ndarray) -> float:
+    """|vector| of a small float vector: `np.linalg.norm`'s value (it is sqrt(v . v)) without its overhead."""
+    return math.sqrt(vector.dot(vector))
+
+
 PALM_HALF_THICKNESS = 0.02
 """Half the thickness of a human hand [m]: the palm centre is this far from what the hand touches."""
 
@@ -98,7 +103,7 @@ class Saliency:
         if tutor is not None:
             for side in ("left", "right"):
                 hand = tutor.parts[f"{side}_hand"]
-                speed = np.linalg.norm(self._velocity(f"tutor.{side}_hand", hand, time))
+                speed = _norm(self._velocity(f"tutor.{side}_hand", hand, time))
                 if speed >= settings.point_still or self._holds_something(hand):
                     self._still_since.pop(side, None)
                 elif time - self._still_since.setdefault(side, time) >= settings.point_hold:
@@ -138,14 +143,14 @@ class Saliency:
         gain = 0.0
         velocity = self._velocity(name, position, time)
         distances = [self._distance(h, name) for h in hands]
-        if any(d < settings.hand_reach for d in distances) and np.linalg.norm(velocity) > settings.move_speed:
+        if any(d < settings.hand_reach for d in distances) and _norm(velocity) > settings.move_speed:
             gain += settings.move_gain * dt
             self._note(time, name, "moved by the tutor")
         touching = any(d < settings.touch_distance for d in distances)
         if touching and not self._touching.get(name, False):
             self._touch_start[name] = position.copy()
         if not touching and self._touching.get(name, False):
-            if np.linalg.norm(position - self._touch_start.pop(name, position)) > settings.tap_motion:
+            if _norm(position - self._touch_start.pop(name, position)) > settings.tap_motion:
                 gain += settings.tap_pulse
                 self._note(time, name, "tapped")
         self._touching[name] = touching
@@ -160,13 +165,13 @@ class Saliency:
         gain = 0.0
         for shoulder, hand in arms:
             arm = hand - shoulder
-            length = np.linalg.norm(arm)
+            length = _norm(arm)
             if length < settings.point_arm:
                 continue
             ray = arm / length
             target = centre - hand
             along = target @ ray
-            if along > settings.point_away and np.linalg.norm(target - along * ray) < settings.point_radius + 0.08 * along:
+            if along > settings.point_away and _norm(target - along * ray) < settings.point_radius + 0.08 * along:
                 gain += settings.point_gain * dt
                 self._note(time, name, "pointed at")
         return gain
@@ -180,13 +185,13 @@ class Saliency:
         history = self._history.get(f"tutor.{side}_hand")
         if not history or len(history) < 2 or history[-1][0] - history[0][0] < 0.05:
             return 0.0
-        return float(np.linalg.norm(history[-1][1] - history[0][1]) / (history[-1][0] - history[0][0]))
+        return float(_norm(history[-1][1] - history[0][1]) / (history[-1][0] - history[0][0]))
 
     def _moving_near(self, side: str, tutor, point: np.ndarray, time: float) -> bool:
         """Whether the tutor's hand on `side` moves faster than `move_speed` within `hand_reach` of `point`."""
         if tutor is None:
             return False
-        near = np.linalg.norm(tutor.parts[f"{side}_hand"] - point) <= self.settings.hand_reach + 0.05
+        near = _norm(tutor.parts[f"{side}_hand"] - point) <= self.settings.hand_reach + 0.05
         return near and self.hand_speed(side) > self.settings.move_speed
 
     def _distance(self, hand: np.ndarray, name: str) -> float:
