@@ -60,6 +60,11 @@ class SaliencySettings:
     linked: int = 2
 
 
+def _norm(vector: np.ndarray) -> float:
+    """|vector| of a small float vector: `np.linalg.norm`'s value (it is sqrt(v . v)) without its overhead."""
+    return math.sqrt(vector.dot(vector))
+
+
 PALM_HALF_THICKNESS = 0.02
 """Half the thickness of a human hand [m]: the palm centre is this far from what the hand touches."""
 
@@ -84,11 +89,13 @@ class Saliency:
         self._last_cue: dict[tuple[str, str], float] = {}
         self._still_since: dict[str, float] = {}
         self.cues: list[tuple[float, str, str]] = []
+        self._distances: dict[tuple[int, str], float] = {}
 
     def update(self, time: float) -> dict[str, str | None]:
         """Advance to `time` [s]: decay, apply the cues, re-sort, rebind; returns the linked objects."""
         dt = 0.0 if self._time is None else max(0.0, time - self._time)
         self._time = time
+        self._distances = {}  # hand-object distances of this update (poses and hands hold still during it)
         settings = self.settings
         tutor = self.pom.tutor
         hands = [] if tutor is None else [tutor.parts["left_hand"], tutor.parts["right_hand"]]
@@ -96,7 +103,7 @@ class Saliency:
         if tutor is not None:
             for side in ("left", "right"):
                 hand = tutor.parts[f"{side}_hand"]
-                speed = np.linalg.norm(self._velocity(f"tutor.{side}_hand", hand, time))
+                speed = _norm(self._velocity(f"tutor.{side}_hand", hand, time))
                 if speed >= settings.point_still or self._holds_something(hand):
                     self._still_since.pop(side, None)
                 elif time - self._still_since.setdefault(side, time) >= settings.point_hold:
@@ -136,14 +143,14 @@ class Saliency:
         gain = 0.0
         velocity = self._velocity(name, position, time)
         distances = [self._distance(h, name) for h in hands]
-        if any(d < settings.hand_reach for d in distances) and np.linalg.norm(velocity) > settings.move_speed:
+        if any(d < settings.hand_reach for d in distances) and _norm(velocity) > settings.move_speed:
             gain += settings.move_gain * dt
             self._note(time, name, "moved by the tutor")
         touching = any(d < settings.touch_distance for d in distances)
         if touching and not self._touching.get(name, False):
             self._touch_start[name] = position.copy()
         if not touching and self._touching.get(name, False):
-            if np.linalg.norm(position - self._touch_start.pop(name, position)) > settings.tap_motion:
+            if _norm(position - self._touch_start.pop(name, position)) > settings.tap_motion:
                 gain += settings.tap_pulse
                 self._note(time, name, "tapped")
         self._touching[name] = touching
@@ -158,13 +165,13 @@ class Saliency:
         gain = 0.0
         for shoulder, hand in arms:
             arm = hand - shoulder
-            length = np.linalg.norm(arm)
+            length = _norm(arm)
             if length < settings.point_arm:
                 continue
             ray = arm / length
             target = centre - hand
             along = target @ ray
-            if along > settings.point_away and np.linalg.norm(target - along * ray) < settings.point_radius + 0.08 * along:
+            if along > settings.point_away and _norm(target - along * ray) < settings.point_radius + 0.08 * along:
                 gain += settings.point_gain * dt
                 self._note(time, name, "pointed at")
         return gain
@@ -178,17 +185,28 @@ class Saliency:
         history = self._history.get(f"tutor.{side}_hand")
         if not history or len(history) < 2 or history[-1][0] - history[0][0] < 0.05:
             return 0.0
-        return float(np.linalg.norm(history[-1][1] - history[0][1]) / (history[-1][0] - history[0][0]))
+        return float(_norm(history[-1][1] - history[0][1]) / (history[-1][0] - history[0][0]))
 
     def _moving_near(self, side: str, tutor, point: np.ndarray, time: float) -> bool:
         """Whether the tutor's hand on `side` moves faster than `move_speed` within `hand_reach` of `point`."""
         if tutor is None:
             return False
-        near = np.linalg.norm(tutor.parts[f"{side}_hand"] - point) <= self.settings.hand_reach + 0.05
+        near = _norm(tutor.parts[f"{side}_hand"] - point) <= self.settings.hand_reach + 0.05
         return near and self.hand_speed(side) > self.settings.move_speed
 
     def _distance(self, hand: np.ndarray, name: str) -> float:
-        """Distance [m] from a tutor hand's palm centre to the object's bounding cylinder, less the palm's half thickness."""
+        """Distance [m] from a tutor hand's palm centre to the object's bounding cylinder, less the palm's half thickness.
+
+        Computed once per update for each hand (one of the tutor's part arrays, alive all
+        update long: its id names it) and object; pointing and handling both ask.
+        """
+        key = (id(hand), name)
+        distance = self._distances.get(key)
+        if distance is None:
+            distance = self._distances[key] = self._distance_now(hand, name)
+        return distance
+
+    def _distance_now(self, hand: np.ndarray, name: str) -> float:
         pose = self.pom.pose(name)
         local = pose[:3, :3].T @ (hand - pose[:3, 3])
         proxy = self.pom.description(name).proxy
