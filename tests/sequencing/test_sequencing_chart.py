@@ -17,7 +17,10 @@ from tutelage.sequencing.chart import (
 )
 from tutelage.sequencing.events import (
     LinkedObjectsChanged,
+    ObjectDropped,
     ObjectLost,
+    ObjectSure,
+    ObjectUnsure,
     Posture,
     PostureRecognised,
     PrimitiveConverged,
@@ -40,6 +43,7 @@ class Host:
         self.lines: list[str] = []
         self.learned = self.discarded = 0
         self.requests = list(requests or [])
+        self.unsure_roles: dict[str, str] = {}
 
     def start_primitive(self, task: Task) -> None:
         self.started.append(task)
@@ -60,6 +64,9 @@ class Host:
 
     def learning_request(self) -> str | None:
         return getattr(self, "request", None)
+
+    def unsure(self) -> dict[str, str]:
+        return dict(self.unsure_roles)
 
     def log(self, message: str) -> None:
         self.lines.append(message)
@@ -429,3 +436,65 @@ def test_the_charts_document_nests_its_states_and_lists_its_transitions(memory):
         in document["transitions"]
     assert {"source": "learn", "target": "request_demonstration", "events": [], "guards": ["needs_more_demonstrations"],
             "internal": False} in document["transitions"], "an eventless transition, with its guard"
+
+
+def _in_skill(chart):
+    learned(chart)
+    posture(chart, Posture.LEFT)
+    for step in ("reach", "grasp", "lift"):
+        converge(chart, f"one_handed_{step}")
+
+
+def test_a_dropped_object_is_taken_again_where_it_lies_then_the_skill_goes_on(chart, host):
+    _in_skill(chart)
+    chart.dispatch(ObjectDropped(5.0, "cyan", "left", "L1"))
+    assert leaf(chart) == ["one_handed_regrasp_L1_reach", "gaze_L1"]
+    assert "one_handed_skill" not in host.running_states() and "one_handed" in host.running_states()
+    assert any("dropped" in line and "again where it lies" in line for line in host.lines)
+    for step in ("reach", "grasp", "lift"):
+        converge(chart, f"one_handed_regrasp_L1_{step}")
+    assert leaf(chart) == ["one_handed_skill", "gaze_L2"]
+    assert [task.state for task in host.started].count("one_handed_skill") == 2
+
+
+def test_a_regrasp_that_cannot_reach_fails_saying_why(chart):
+    _in_skill(chart)
+    chart.dispatch(ObjectDropped(5.0, "cyan", "left", "L1"))
+    chart.dispatch(PrimitiveFailed(6.0, "one_handed_regrasp_L1_reach", "reach", reason="cyan is out of reach"))
+    assert chart.outcome == "reach_failed"
+
+
+def test_a_drop_of_an_object_no_slot_holds_moves_nothing(chart):
+    _in_skill(chart)
+    chart.dispatch(ObjectDropped(5.0, "magenta", "right", "L2"))
+    assert leaf(chart) == ["one_handed_skill", "gaze_L2"]
+
+
+def test_an_unsure_object_the_step_needs_holds_it_until_all_are_sure(chart, host):
+    _in_skill(chart)
+    host.unsure_roles = {"L2": "unseen"}
+    chart.dispatch(ObjectUnsure(5.0, "magenta", "L2", "unseen"))
+    assert leaf(chart) == ["one_handed_unsure", "gaze_L2"]
+    assert "one_handed_skill" not in host.running_states()
+    host.unsure_roles = {}
+    chart.dispatch(ObjectSure(7.0, "magenta", "L2"))
+    assert leaf(chart) == ["one_handed_skill", "gaze_L2"]
+    assert sum("go on" in line for line in host.lines) == 1
+
+
+def test_an_unsure_object_the_step_does_not_need_moves_nothing(chart):
+    """Lifting needs no sensed object (the body schema carries what it lifts)."""
+    learned(chart)
+    posture(chart, Posture.LEFT)
+    converge(chart, "one_handed_reach")
+    converge(chart, "one_handed_grasp")
+    chart.dispatch(ObjectUnsure(5.0, "magenta", "L2", "unseen"))
+    assert leaf(chart) == ["one_handed_lift", "gaze_L1"]
+
+
+def test_a_drop_while_holding_for_an_unsure_object_goes_to_the_regrasp(chart, host):
+    _in_skill(chart)
+    host.unsure_roles = {"L2": "unseen"}
+    chart.dispatch(ObjectUnsure(5.0, "magenta", "L2", "unseen"))
+    chart.dispatch(ObjectDropped(5.5, "cyan", "left", "L1"))
+    assert leaf(chart) == ["one_handed_regrasp_L1_reach", "gaze_L1"]

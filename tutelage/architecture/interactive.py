@@ -29,18 +29,22 @@ from tutelage.description.robot import RobotDescription
 from tutelage.description.shapes import Sphere
 from tutelage.description.tutor import TutorDescription
 from tutelage.learning.online_segmentation import OnlineSegmenter, SegmentEvent
-from tutelage.memory.pom import PersistentObjectMemory
+from tutelage.memory.pom import PersistentObjectMemory, confidence, feature_frame
 from tutelage.memory.procedural import FilledSequence, ProceduralMemory, SkillDoesNotFit, Step
 from tutelage.memory.skill_memory import SkillMemory
 from tutelage.perception.attention import Attention
 from tutelage.perception.motion_tracker import TrackerSettings
+from tutelage.scenarios.faults import Fault
 from tutelage.scenarios.gestures import Gesture
 from tutelage.scenarios.scene import SceneDescription
 from tutelage.sequencing.chart import ConfigurationRecorder, SessionChart, Task, active_configuration, session_chart
 from tutelage.sequencing.events import (
     ChartEvent,
     LinkedObjectsChanged,
+    ObjectDropped,
     ObjectLost,
+    ObjectSure,
+    ObjectUnsure,
     Posture,
     PostureRecognised,
     PrimitiveConverged,
@@ -78,6 +82,14 @@ HAND_AT_OBJECT = 0.15
 """[m] ... unless it is this near an object (it lifts the object)."""
 LOST_CONFIDENCE = 0.2
 """A linked object whose confidence (eq. 1) falls below this is lost."""
+UNSURE_AFTER = 0.25
+"""[s] unseen this long, a linked object is unsure: the robot holds still until it is seen again."""
+SURE = confidence(UNSURE_AFTER)
+"""The confidence (eq. 1) a linked object needs for a step to act on it. Eq. (1) with the paper's
+parameters stays near 1 for seconds (it is how long the robot believes in an object it does not
+see); acting needs fresher percepts, so the threshold is its value at `UNSURE_AFTER` (1 - 8e-7)."""
+HANDLING = 0.2
+"""[m] a tutor's hand this near a linked object's centre may be moving it: the robot is unsure of it."""
 CENTRES = "L1.center@L2.center"
 """The space the result's learning record sets beside the selected one (the paper's Fig. 12 / 13)."""
 
@@ -123,6 +135,7 @@ class InteractiveSession:
         include_angle: also select and model an angle space (pouring, footnote 1).
         sensor, tracker, seed: how the robot sees, and the seed of noise and tutor.
         echo: called with every progress line.
+        fault: a fault the world injects into the reproduction (`tutelage.scenarios.faults`), or None.
     """
 
     def __init__(
@@ -141,9 +154,10 @@ class InteractiveSession:
         echo: Callable[[str], None] | None = print,
         optimise: bool = False,
         include_angle: bool = False,
+        fault: Fault | None = None,
     ) -> None:
         self.session = Session(robot, scene, echo=echo, tutor=tutor, gestures=gestures, sensor=sensor,
-                               tracker=tracker, seed=seed)
+                               tracker=tracker, seed=seed, fault=fault)
         self.procedural = procedural
         self.learner = SkillLearner(skill_name, task_space=task_space, include_angle=include_angle, seed=seed)
         self._temporary = tempfile.TemporaryDirectory(prefix="tutelage-skills-") if skills is None else None
@@ -164,6 +178,9 @@ class InteractiveSession:
         self._segmented_until = -np.inf
         self._linked: dict[str, str | None] = {}
         self._lost: set[str] = set()
+        self._unsure: dict[str, str] = {}
+        self.incidents: list[dict[str, Any]] = []
+        """What the robot noticed go wrong while reproducing: {"t", "event", "name", "role", "why"} each."""
         self.planner = MovementPlanner() if optimise else None
         self.planned: PlannedAhead | None = None
         self.movement: LearnedMovement | None = None
@@ -231,8 +248,63 @@ class InteractiveSession:
             if lost and obj not in self._lost:
                 events.append(ObjectLost(now, obj, role))
             self._lost = (self._lost | {obj}) if lost else (self._lost - {obj})
+        events += self._dropped(now) + self._sureness(now)
         events += self._segment_events()
         return events
+
+    def _dropped(self, now: float) -> list[ChartEvent]:
+        """Objects the body schema has in a hand that touch no longer feels there: they dropped.
+
+        The body schema lets go of them, so that the sensors place them where they fall.
+        """
+        pom, events = self.session.pom, []
+        for name in [n for n in pom.objects if pom.holder(n) is not None]:
+            side = pom.holder(name)
+            if self.ctx.hands.holding(side) == name:
+                continue
+            pom.release(name)
+            if self.ctx.collision is not None:
+                self.ctx.collision.refresh()
+            role = next((r for r, o in self.roles.items() if o == name), None)
+            self._incident(now, "dropped", name, role, f"touch feels nothing in the {side} hand")
+            events.append(ObjectDropped(now, name, side, role))
+        return events
+
+    def _sureness(self, now: float) -> list[ChartEvent]:
+        """ObjectUnsure / ObjectSure as the bound linked objects no hand holds turn unsure or sure again."""
+        pom, events = self.session.pom, []
+        unsure = {role: why for role, obj in self.roles.items() if obj in pom.objects and pom.holder(obj) is None
+                  for why in [self._why_unsure(obj)] if why is not None}
+        for role, why in unsure.items():
+            if role not in self._unsure:
+                self._incident(now, "unsure", self.roles[role], role, why)
+                events.append(ObjectUnsure(now, self.roles[role], role, why))
+        for role in self._unsure.keys() - unsure.keys():
+            self._incident(now, "sure", self.roles[role], role, None)
+            events.append(ObjectSure(now, self.roles[role], role))
+        self._unsure = unsure
+        return events
+
+    def _why_unsure(self, name: str) -> str | None:
+        """Why the robot is not sure enough where object `name` is to act on it, or None."""
+        pom = self.session.pom
+        certainty = pom.confidence(name)
+        if certainty < SURE:
+            return f"no sensor has reported it for {pom.time - pom.objects[name].last_update:.2f} s " \
+                   f"(confidence {certainty:.6f} < {SURE:.6f})"
+        tutor = pom.tutor
+        if tutor is not None:
+            centre = pom.pose(feature_frame(name, "center"))[:3, 3]
+            for side in ("left", "right"):
+                if np.linalg.norm(tutor.parts[f"{side}_hand"] - centre) < HANDLING:
+                    return f"the tutor's {side} hand is at it"
+        return None
+
+    def _incident(self, now: float, event: str, name: str, role: str | None, why: str | None) -> None:
+        self.incidents.append({"t": round(now, 3), "event": event, "name": name, "role": role, "why": why})
+
+    def unsure(self) -> dict[str, str]:
+        return dict(self._unsure)
 
     def _segment_events(self) -> list[ChartEvent]:
         """Push the short-term memory's new snapshots through the online segmentation."""
@@ -393,7 +465,8 @@ class InteractiveSession:
         if step.kind == "skill":
             assert self.filled is not None
             assert step.slot is not None
-            self.movement = LearnedMovement(self.filled.skill, optimisation=self.planned, touch=step.slot.touch)
+            self.movement = LearnedMovement(self.filled.skill, optimisation=self.planned, touch=step.slot.touch,
+                                            roles=self.roles)
             return self.movement
         return scripted_primitive(step, self.roles, self.homes, self.session.world.scene.table.height)
 
@@ -418,6 +491,7 @@ class InteractiveSession:
             "optimisation": None if self.movement is None or self.movement.optimised is None
             else self.movement.optimised.as_dict(),
             "learning": learning_record(self.learner),
+            "incidents": self.incidents,
         }
 
 

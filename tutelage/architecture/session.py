@@ -38,6 +38,7 @@ from tutelage.perception.postures import PostureRecognizer
 from tutelage.perception.proprioception import HandTouch, JointEncoders
 from tutelage.perception.saliency import Saliency
 from tutelage.perception.tutor_model import TutorModel
+from tutelage.scenarios.faults import Fault
 from tutelage.scenarios.gestures import Gesture
 from tutelage.scenarios.scene import SceneDescription, Table
 from tutelage.scenarios.tutor import ScriptedTutor
@@ -110,6 +111,8 @@ class Session:
         sensor: how the robot sees objects (and the tutor): "tracker" or "camera".
         tracker: the tracker's noise, latency and dropouts.
         seed: seeds the sensors' noise and the tutor's variability.
+        fault: a fault the world injects (`tutelage.scenarios.faults`), stepped after the
+            world every control period, before the sensors report; or None.
 
     Observers (callables taking the session, e.g. a run recorder) are called after
     every control period, once the sensors have reported.
@@ -125,12 +128,14 @@ class Session:
         sensor: str = "tracker",
         tracker: TrackerSettings = TrackerSettings(),
         seed: int = 0,
+        fault: Fault | None = None,
     ) -> None:
         if sensor not in SENSORS:
             raise ValueError(f"sensor must be one of {SENSORS}, got {sensor!r}")
         if gestures and tutor is None:
             raise ValueError("a tutor script needs a tutor")
         self.world = World(robot, scene, tutor=tutor)
+        self.fault = fault
         self.pom = PersistentObjectMemory(robot, known_objects=scene.objects, static=[table_element(scene.table)])
         self.encoders = JointEncoders(self.world, self.pom)
         self.tutor = ScriptedTutor(self.world, gestures, seed, say=lambda message: self.ctx.say(message)) if gestures else None
@@ -203,6 +208,8 @@ class Session:
             self.tutor.step(self.world.time)
         self.controller.step()
         self.world.step(self.encoders.to_world_order(self.controller.q))
+        if self.fault is not None:
+            self.fault.step(self.world, self.tutor)
         self.sense()
         self.ctx.time = self.world.time
         for observe in self.observers:

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import tomllib
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from importlib import resources
 from pathlib import Path
 from typing import Any
@@ -90,6 +90,19 @@ class Step:
     sides: tuple[str, ...]
     slot: SkillSlot | None
 
+    @property
+    def sensed(self) -> tuple[str, ...]:
+        """The linked objects the step needs to know where they are from the sensors.
+
+        A reach or a grasp needs the object its hand goes to; a skill the related objects no
+        hand holds (the body schema carries a held one); the other steps need none.
+        """
+        if self.kind in ("reach", "grasp"):
+            return tuple(dict.fromkeys(self.hands.values()))
+        if self.slot is not None:
+            return tuple(role for role in self.slot.relates if role not in self.slot.attached)
+        return ()
+
 
 @dataclass(frozen=True)
 class MovementSequence:
@@ -105,6 +118,17 @@ class MovementSequence:
     def slot(self) -> SkillSlot:
         """The slot of its one step of kind "skill"."""
         return next(step.slot for step in self.steps if step.slot is not None)
+
+    def regrasp(self, role: str) -> tuple[Step, ...]:
+        """The steps that take `role` up again after it dropped: the reach, grasp and lift before
+        the skill, for `role`'s hand and height only, named "regrasp_<role>_<step name>"."""
+        steps = []
+        for step in self.steps[: next(i for i, s in enumerate(self.steps) if s.slot is not None)]:
+            hands = {side: r for side, r in step.hands.items() if r == role}
+            heights = {r: h for r, h in step.heights.items() if r == role}
+            if step.kind in ("reach", "grasp") and hands or step.kind == "lift" and heights:
+                steps.append(replace(step, name=f"regrasp_{role}_{step.name}", hands=hands, heights=heights, gaze=role))
+        return tuple(steps)
 
     def check_fits(self, skill: LearnedSkill) -> None:
         """Raise SkillDoesNotFit unless `skill` relates the linked objects the slot asks for."""

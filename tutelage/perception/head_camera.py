@@ -219,9 +219,12 @@ class HeadCamera:
         """Take, process and report a frame if one is due by the camera's rate; None otherwise.
 
         Frames fall on the grid first_frame_time + k / rate_hz; a late call takes the
-        frame then and the next one at the next grid time.
+        frame then and the next one at the next grid time. In a blackout of the world's
+        sensors (`World.sensors_dark`) it takes none.
         """
         now = self.world.time
+        if self.world.sensors_dark:
+            return None
         if self._origin is None:
             self._origin = now
         elif now < self._next_time - 1e-9:

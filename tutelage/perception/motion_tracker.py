@@ -84,9 +84,12 @@ class MotionTracker:
         self._next = 0.0
 
     def sense(self) -> None:
-        """Take a reading if one is due and report every reading that has come through the latency."""
+        """Take a reading if one is due and report every reading that has come through the latency.
+
+        In a blackout of the world's sensors (`World.sensors_dark`) it takes none.
+        """
         now = self.world.time
-        if now >= self._next - 1e-9:
+        if now >= self._next - 1e-9 and not self.world.sensors_dark:
             self._next = now + 1.0 / self.settings.rate
             self._pending.append((now, *self._read(now)))
         while self._pending and self._pending[0][0] <= now - self.settings.latency + 1e-9:

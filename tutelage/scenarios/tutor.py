@@ -155,6 +155,12 @@ class ScriptedTutor:
         """Whether every gesture has been played."""
         return self._index >= len(self.gestures)
 
+    def add(self, gesture: Gesture) -> None:
+        """Play `gesture` after the script's last one (at once if the script is over)."""
+        if self.done:
+            self._index = len(self.gestures) - 1
+        self.gestures.append(gesture)
+
     @property
     def current(self) -> GestureRecord | None:
         """The gesture being played, if any."""

@@ -135,6 +135,8 @@ class World:
         if tutor is not None:
             self._held.update({_tutor_key(side): None for side in tutor.arms})
         self._renderers: dict[tuple[int, int], mujoco.Renderer] = {}
+        self.sensors_dark_until = -math.inf
+        """[s] until when the object sensors (tracker, camera) report nothing: a blackout (`faults.Blackout`)."""
         self._set_posture(self.robot_servos, robot.rest_vector(self.joint_names))
         if tutor is not None:
             self._set_posture(self.tutor_servos, tutor.rest_vector(self.tutor_servos.joint_names))
@@ -163,6 +165,11 @@ class World:
         mujoco.mj_step(self.model, self.data, nstep=self.substeps)
 
     # -- ground truth, for sensors and success checks ------------------------------------
+
+    @property
+    def sensors_dark(self) -> bool:
+        """Whether the object sensors are in a blackout now (they take no reading)."""
+        return self.time < self.sensors_dark_until
 
     def joint_positions(self) -> np.ndarray:
         """Robot joint angles [rad], shape (n,), ordered like `joint_names`."""
@@ -381,6 +388,10 @@ class World:
             self._switch_weld(side, hand.body, name, on=False)
             self._held[side] = None
         return name
+
+    def slip(self, side: str) -> str | None:
+        """What the robot's hand on `side` holds slips out of it (a fault: the hand stays as it is); returns it."""
+        return self.open_hand(side)
 
     def grasp_error(self, hand: HandDescription, name: str) -> float | None:
         """A scalar distance of `hand` from grasping `name`, or None if out of tolerance."""

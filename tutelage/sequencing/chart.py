@@ -23,7 +23,12 @@ The shape (ids as in `describe_chart`):
         one_handed              one_handed_steps (history one_handed_resume)
                                   one_handed_reach -> ..._grasp -> ..._lift -> ..._skill
                                   -> ..._release -> ..._return, on their own "converged"
+                                  one_handed_regrasp_L1   L1 dropped (touch): reach, grasp, lift
+                                                          it where it lies, then the skill again
                                 one_handed_stopped   the tutor's stop signal holds it here
+                                one_handed_unsure    a linked object the step needs is unsure
+                                                     (eq. 1, or in the tutor's hand): it holds
+                                                     here, and goes on (history) once it is sure
                                 one_handed_done      final: back to observing
         bimanual                the same, with the bimanual steps
       gaze                    beside the movement: gaze_L1 / gaze_L2 / gaze_tutor, following
@@ -47,7 +52,17 @@ from typing import Any, Protocol
 from statemachine import HistoryState, State, StateChart
 
 from tutelage.memory.procedural import GAZE_TARGETS, STEP_FIELDS, MovementSequence, ProceduralMemory, Step
-from tutelage.sequencing.events import ChartEvent, ObjectLost, Posture, PrimitiveEvent, PrimitiveFailed, SegmentEnded
+from tutelage.sequencing.events import (
+    ChartEvent,
+    ObjectDropped,
+    ObjectLost,
+    ObjectSure,
+    ObjectUnsure,
+    Posture,
+    PrimitiveEvent,
+    PrimitiveFailed,
+    SegmentEnded,
+)
 
 # -- what the chart asks of the session -----------------------------------------------
 
@@ -93,6 +108,9 @@ class ChartHost(Protocol):
     def learning_request(self) -> str | None:
         """Why the learner needs another demonstration, or None if it has learned enough."""
 
+    def unsure(self) -> dict[str, str]:
+        """The linked objects the robot is not sure enough of now: role -> why."""
+
     def log(self, message: str) -> None:
         """A spoken-style progress line."""
 
@@ -113,6 +131,9 @@ class SessionChart(StateChart):
     def __init__(self, host: ChartHost, **kwargs: Any) -> None:
         self.host = host
         self.outcome: str | None = None
+        self.looking_for: str = "tutor"
+        """Where the robot looks while it holds for an unsure object: that object's role."""
+        self._said_sure: ObjectSure | None = None
         super().__init__(**kwargs)
 
     def dispatch(self, event: ChartEvent) -> None:
@@ -145,9 +166,14 @@ class SessionChart(StateChart):
     def lost_linked_object(self, signal: ChartEvent | None = None) -> bool:
         return isinstance(signal, ObjectLost) and signal.role is not None
 
+    def all_sure(self) -> bool:
+        return not self.host.unsure()
+
     def wanted_gaze(self) -> str:
-        """Where the active movement state wants the robot to look."""
+        """Where the active movement state wants the robot to look (at what it is unsure of, while it holds)."""
         for state in self.configuration:
+            if state.id.endswith("_unsure"):
+                return self.looking_for
             if state.id in self.gaze_of:
                 return self.gaze_of[state.id]
         return "tutor"
@@ -199,6 +225,20 @@ class SessionChart(StateChart):
         self.outcome = target.id
         self.host.log(f"{why}; stopping ({target.id}).")
 
+    def say_dropped(self, signal: ObjectDropped) -> None:
+        self.host.log(f"{signal.name} ({signal.role}) is not in my {signal.side} hand any more: it dropped. "
+                      "I take it again where it lies.")
+
+    def say_unsure(self, signal: ObjectUnsure) -> None:
+        self.looking_for = signal.role
+        self.host.log(f"I am not sure where {signal.name} ({signal.role}) is: {signal.why}. I hold still.")
+
+    def say_sure(self, signal: ObjectSure) -> None:
+        if signal is self._said_sure:  # python-statemachine 3.2 runs a transition to a history state's actions twice
+            return
+        self._said_sure = signal
+        self.host.log(f"I am sure of {signal.name} ({signal.role}) again: I go on.")
+
     def say_gaze_failed(self, signal: PrimitiveFailed) -> None:
         self.host.log(f"I cannot look there ({signal.state}: {signal.reason}); I go on without.")
 
@@ -230,6 +270,16 @@ def _action(name: str, act: Callable[[SessionChart], None]) -> Callable[..., Non
     return action
 
 
+def _signal_guard(name: str, test: Callable[[ChartEvent | None], bool]) -> Callable[..., bool]:
+    """A named guard on the event's signal."""
+
+    def guard(signal: ChartEvent | None = None) -> bool:
+        return test(signal)
+
+    guard.__name__ = guard.__qualname__ = name
+    return guard
+
+
 def _compound(name: str, body: Mapping[str, Any], **options: Any) -> State:
     """A compound (or, with parallel=True, parallel) state holding the states of `body`."""
     base = State.Parallel if options.pop("parallel", False) else State.Compound
@@ -254,29 +304,57 @@ def _sequence_state(sequence: MovementSequence, chart: _Declaration, failures: M
     """One sequence: its steps chained on their own "converged", a stop with history, done.
 
     A step's failure or time-out goes to the failure state of its kind ("grasp_failed").
+    A held object that drops goes to its regrasp steps (`MovementSequence.regrasp`),
+    which lead to the skill again. A step whose sensed objects (`Step.sensed`) become
+    unsure holds in `<name>_unsure` and goes on (through the history) once all are sure.
     """
     name = sequence.name
     ids = [f"{name}_{step.name}" for step in sequence.steps]
     steps = {state_id: State(initial=index == 0) for index, state_id in enumerate(ids)}
+    skill = steps[ids[next(i for i, step in enumerate(sequence.steps) if step.slot is not None)]]
+    regrasps = {role: sequence.regrasp(role) for role in sequence.slot.attached}
+    regrasp_states = {role: {f"{name}_{step.name}": State(initial=index == 0) for index, step in enumerate(chain)}
+                      for role, chain in regrasps.items() if chain}
     history = HistoryState()
-    holder = _compound(f"{name}_steps", {**steps, f"{name}_resume": history})
-    stopped, done = State(), State(final=True)
-    state = _compound(name, {f"{name}_steps": holder, f"{name}_stopped": stopped, f"{name}_done": done})
+    holder = _compound(f"{name}_steps", {
+        **steps,
+        **{f"{name}_regrasp_{role}": _compound(f"{name}_regrasp_{role}", states) for role, states in regrasp_states.items()},
+        f"{name}_resume": history,
+    })
+    stopped, unsure, done = State(), State(), State(final=True)
+    state = _compound(name, {f"{name}_steps": holder, f"{name}_stopped": stopped, f"{name}_unsure": unsure,
+                             f"{name}_done": done})
 
     chart.tasks[name] = (Task(name, "sequence", sequence=sequence),)
-    chart.tasks[f"{name}_stopped"] = (Task(f"{name}_stopped", "hold"),)
+    for holding in (f"{name}_stopped", f"{name}_unsure"):
+        chart.tasks[holding] = (Task(holding, "hold"),)
     chart.gaze_of[f"{name}_stopped"] = "tutor"
-    for step, state_id, following in zip(sequence.steps, ids, [*ids[1:], None]):
-        chart.tasks[state_id] = (Task(state_id, step.kind, sequence=sequence, step=step),)
-        chart.gaze_of[state_id] = step.gaze
-        chart.on("converged", steps[state_id], steps[following] if following else done, cond="is_own")
-        for trigger in ("failed", "timed_out"):
-            chart.on(trigger, steps[state_id], failures[f"{step.kind}_failed"], cond="is_own", on="say_failure")
+    chained = [(sequence.steps, ids, [*(steps[i] for i in ids[1:]), done])]
+    chained += [(regrasps[role], list(states), [*list(states.values())[1:], skill]) for role, states in regrasp_states.items()]
+    every = {**steps, **{i: s for states in regrasp_states.values() for i, s in states.items()}}
+    for chain, chain_ids, followers in chained:
+        for step, state_id, following in zip(chain, chain_ids, followers):
+            source = every[state_id]
+            chart.tasks[state_id] = (Task(state_id, step.kind, sequence=sequence, step=step),)
+            chart.gaze_of[state_id] = step.gaze
+            chart.on("converged", source, following, cond="is_own")
+            for trigger in ("failed", "timed_out"):
+                chart.on(trigger, source, failures[f"{step.kind}_failed"], cond="is_own", on="say_failure")
+            if step.sensed:
+                needs = _signal_guard(f"needs_{'_'.join(step.sensed)}",
+                                      lambda signal, roles=step.sensed: isinstance(signal, ObjectUnsure) and signal.role in roles)
+                chart.on("object_unsure", source, unsure, cond=needs, on="say_unsure")
     for trigger in ("failed", "timed_out"):
         chart.on(trigger, state, failures["sequence_failed"], cond="is_own", on="say_failure")
     for stop in (Posture.STOP.value, Posture.RIGHT.value):  # while moving, the right hand means "stop"
         chart.on(stop, holder, stopped, on="say_stopped")
     chart.on(Posture.LEFT.value, stopped, history)
+    chart.on("object_sure", unsure, history, cond="all_sure", on="say_sure")
+    for role, states in regrasp_states.items():
+        dropped = _signal_guard(f"dropped_{role}", lambda signal, role=role: isinstance(signal, ObjectDropped)
+                                and signal.role == role)
+        for source in (holder, stopped, unsure):
+            chart.on("object_dropped", source, next(iter(states.values())), cond=dropped, on="say_dropped")
     return state
 
 

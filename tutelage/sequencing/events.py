@@ -116,6 +116,41 @@ class ObjectLost(ChartEvent):
     role: str | None = None
 
 
+@dataclass(frozen=True)
+class ObjectDropped(ChartEvent):
+    """Touch feels nothing in the hand on `side`, where the body schema had object `name`: it dropped.
+
+    role: the linked object it is bound to ("L1"), or None.
+    """
+
+    trigger: ClassVar[str] = "object_dropped"
+
+    name: str
+    side: str
+    role: str | None = None
+
+
+@dataclass(frozen=True)
+class ObjectUnsure(ChartEvent):
+    """The robot is not sure enough where linked object `name` (`role`) is to act on it; `why` says why."""
+
+    trigger: ClassVar[str] = "object_unsure"
+
+    name: str
+    role: str
+    why: str
+
+
+@dataclass(frozen=True)
+class ObjectSure(ChartEvent):
+    """Linked object `name` (`role`), unsure before, is sensed well enough again."""
+
+    trigger: ClassVar[str] = "object_sure"
+
+    name: str
+    role: str
+
+
 # -- primitives ------------------------------------------------------------------------
 
 

@@ -52,7 +52,7 @@ follows the vectors, interpolated, instead.
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 
 import numpy as np
 
@@ -119,6 +119,8 @@ class LearnedMovement(Primitive):
             (e.g. a `MovementOptimisation`); without, the planned target is tracked as it is.
         touch: whether the two objects may touch (stacking); if not (pouring), collision
             avoidance, and the optimisation's collision term, keep them apart.
+        roles: linked object -> the object bound to it for the movement (a sequence's
+            roles, kept while the saliency may link others); None: those linked when it starts.
     """
 
     def __init__(
@@ -130,9 +132,11 @@ class LearnedMovement(Primitive):
         timeout: float = 4.0,
         optimisation: Optimiser | None = None,
         touch: bool = True,
+        roles: Mapping[str, str] | None = None,
     ) -> None:
         self.skill = skill
         self.touch = touch
+        self.roles = None if roles is None else dict(roles)
         self.space = TaskSpace.parse(skill.task_space)
         self.max_speed, self.tolerance, self.min_weight, self.timeout = max_speed, tolerance, min_weight, timeout
         self.optimisation = optimisation
@@ -148,11 +152,11 @@ class LearnedMovement(Primitive):
         self._start = 0.0
 
     def prepare(self, ctx: RobotContext) -> bool:
-        """Bind the roles to the objects linked now, and plan the target from where the robot is.
+        """Bind the roles to their objects (`roles`, or those linked now), and plan the target from where the robot is.
 
         Returns False (with `failure` set) when a role has no object.
         """
-        linked = ctx.pom.linked
+        linked = ctx.pom.linked if self.roles is None else self.roles
         missing = [role for role in (self.space.point_object, self.space.frame_object) if linked.get(role) is None]
         if missing:
             self.task = None
