@@ -10,6 +10,11 @@ primitive; success is read from the simulator as in the scripted run.
 sits on an arm beside its stem, so its top is not above its centre: only a space
 between the right feature points puts the candle in the cup (paper Sect. 6.1).
 
+`fault` ("slip", "move", "blackout"; `tutelage.scenarios.faults`) has the world inject a
+fault while the robot carries the top object; the result's "fault" says when it came,
+when and how the robot noticed it (its "incidents": an object dropped, an object
+unsure), and whether the stacking still succeeded. A fault that never came fails the run.
+
 `obstacle=True` is Sect. 5.2's example: after the lesson, on a table the lesson never
 used there, the world sets a tall box down midway between the two new objects, in the
 learned path. The robot sees it through its sensors like any object; the result
@@ -34,6 +39,7 @@ from tutelage.description.tutor import builtin_tutor
 from tutelage.memory.procedural import ProceduralMemory
 from tutelage.perception.motion_tracker import TrackerSettings
 from tutelage.scenarios import gestures as g
+from tutelage.scenarios.faults import Fault, make_fault
 from tutelage.scenarios.scene import Region, SceneDescription, place
 from tutelage.scenarios.success import check_stacking
 from tutelage.scenarios.tutor_script import SHIPPED_SCRIPTS, load_script
@@ -95,16 +101,19 @@ def run_learned_stacking(
     observers: Sequence[Callable[[Session], None]] = (),
     optimise: bool = False,
     obstacle: bool = False,
+    fault: str = "none",
 ) -> dict[str, Any]:
     """The whole interactive stacking session; returns its JSON-ready result.
 
     `optimise`: the learned movement's attractor vectors are optimised (planned ahead).
     `obstacle`: a box is set down in the learned path after the lesson (`with_obstacle`).
+    `fault`: a fault the world injects while the robot carries the top object (see `check_fault`).
     """
     if hands not in INSTRUCTIONS:
         raise ValueError(f"hands must be 'one' or 'both', got {hands!r}")
     if objects not in OBJECT_SETS:
         raise ValueError(f"objects must be one of {OBJECT_SETS}, got {objects!r}")
+    check_fault(fault, hands)
     started = wallclock.perf_counter()
     taught = load_script(script, seed)
     scene = with_candle(taught.scene, seed) if objects == "candle" else taught.scene
@@ -119,7 +128,7 @@ def run_learned_stacking(
     result = run_taught_stacking(
         scene, steps + instruction(top, bottom, hands), seed, asked=(hands, top, bottom),
         task_space=task_space, sensor=sensor, tracker=tracker, echo=echo, observers=observers, started=started,
-        optimise=optimise,
+        optimise=optimise, fault=make_fault(fault, top, bottom, seed),
     )
     if clearance is not None:
         result["obstacle"] = clearance.as_dict()
@@ -127,6 +136,31 @@ def run_learned_stacking(
             result["success"], result["failure"] = False, (
                 f"the robot or {top} hit the obstacle ({clearance.closest * 1000:.0f} mm)")
     return {"scenario": "stacking", "hands": hands, "objects": objects, **result}
+
+
+def check_fault(fault: str, hands: str) -> None:
+    """Raise ValueError (naming the option) for a fault this stacking cannot have.
+
+    The tutor's move needs the one-handed stacking: bimanually the robot holds the
+    object the tutor would move.
+    """
+    make_fault(fault, "top", "bottom", 0)
+    if fault == "move" and hands != "one":
+        raise ValueError("--fault move needs --hands one: bimanually the robot holds L2 itself, the tutor cannot move it")
+
+
+def fault_record(fault: Fault, incidents: list[dict[str, Any]], stacked: bool) -> dict[str, Any]:
+    """The result's "fault": what the world did and when (`Fault.as_dict`), when the robot noticed
+    (its first incident after it, or None: nothing a step needed was touched), what it noticed,
+    and whether it recovered (the fault came and the simulator sees the stack)."""
+    injected = fault.injected_at
+    after = [i for i in incidents if injected is not None and i["t"] >= injected - 1e-9]
+    return {
+        **fault.as_dict(),
+        "noticed_at": after[0]["t"] if after else None,
+        "noticed": [f"{i['event']} {i['name']} ({i['role']})" + (f": {i['why']}" if i["why"] else "") for i in after],
+        "recovered": injected is not None and stacked,
+    }
 
 
 class ObstacleClearance:
@@ -160,6 +194,7 @@ def run_taught_stacking(
     observers: Sequence[Callable[[Session], None]] = (),
     started: float | None = None,
     optimise: bool = False,
+    fault: Fault | None = None,
 ) -> dict[str, Any]:
     """The interactive session with the stacking's sequences on any tutor's `gestures` in `scene`.
 
@@ -172,7 +207,7 @@ def run_taught_stacking(
     started = wallclock.perf_counter() if started is None else started
     interactive = InteractiveSession(
         builtin_humanoid(), scene, builtin_tutor(), gestures, ProceduralMemory.shipped("stacking"), "stacking",
-        task_space=task_space, sensor=sensor, tracker=tracker, seed=seed, echo=echo, optimise=optimise,
+        task_space=task_space, sensor=sensor, tracker=tracker, seed=seed, echo=echo, optimise=optimise, fault=fault,
     )
     outcome, tutor_failure = play(interactive, MAX_TIME, observers)
     roles = interactive.roles
@@ -193,8 +228,11 @@ def run_taught_stacking(
         failure = f"the robot took L1 = {roles.get('L1')}, L2 = {roles.get('L2')}, not {top} onto {bottom}"
     elif not measured.success:
         failure = "the simulator does not see the top resting on the bottom"
+    elif fault is not None and fault.injected_at is None:
+        failure = f"the {fault.name} fault never came: the world never saw {fault.top} carried"
     else:
         failure = None
+    faults = {} if fault is None else {"fault": fault_record(fault, interactive.incidents, measured.success)}
     return {
         "sensor": sensor,
         "task_space_forced": task_space,
@@ -203,6 +241,7 @@ def run_taught_stacking(
         "success": failure is None,
         "failure": failure,
         "measured": None if measured is None else measured.as_dict(),
+        **faults,
         **run_fields(interactive, scene, started),
     }
 

@@ -113,18 +113,23 @@ def _run_stacking(options: dict[str, Any], observers: Sequence[Observer], echo: 
     return run_learned_stacking(options["hands"], options["seed"], objects=options["objects"], task_space=space,
                                 sensor=options["sensor"], tracker=tracker_settings(options), echo=echo,
                                 observers=observers, optimise=options["movement"] == "optimised",
-                                obstacle=options.get("obstacle", False))
+                                obstacle=options.get("obstacle", False), fault=options["fault"])
 
 
 def _check_stacking(options: dict[str, Any]) -> None:
     scripted = options.get("scripted", False)
-    learned_only = {"objects": "blocks", "task-space": "select", "sensor": "tracker", "movement": "tracked"}
+    learned_only = {"objects": "blocks", "task-space": "select", "sensor": "tracker", "movement": "tracked",
+                    "fault": "none"}
     if scripted:
         given = [f"--{name} {options[name]}" for name, default in learned_only.items() if options[name] != default]
         if given:
             raise ValueError(f"{', '.join(given)} applies to the learned stacking only, not with --scripted")
     elif options["tutor"] != "none":
         raise ValueError("--tutor applies to the scripted stacking (--scripted) only: the learned one always has its tutor")
+    else:
+        from tutelage.architecture.learned_stacking import check_fault
+
+        check_fault(options["fault"], options["hands"])
 
 
 def _stacking_summary(result: dict[str, Any]) -> str:
@@ -140,7 +145,7 @@ def _stacking_summary(result: dict[str, Any]) -> str:
         f"{verdict}: stacking ({how}, {hands}, seed {result['seed']}): "
         f"horizontal error {measured['horizontal_error'] * 100:.2f} cm, tilt {measured['tilt_deg']:.1f} deg, "
         f"gap {measured['vertical_gap'] * 1000:.1f} mm, sim {result['sim_time_s']:.1f} s in {result['wall_time_s']:.1f} s wall"
-        + _obstacle_summary(result.get("obstacle")) + failure
+        + _obstacle_summary(result.get("obstacle")) + _fault_summary(result.get("fault")) + failure
     )
 
 
@@ -148,6 +153,16 @@ def _obstacle_summary(obstacle: dict[str, Any] | None) -> str:
     if obstacle is None or obstacle["min_distance_m"] is None:
         return ""
     return f", closest to the obstacle {obstacle['min_distance_m'] * 1000:.0f} mm{' (hit)' if obstacle['hit'] else ''}"
+
+
+def _fault_summary(fault: dict[str, Any] | None) -> str:
+    if fault is None:
+        return ""
+    if fault["injected_at"] is None:
+        return f", {fault['name']} never came"
+    noticed = "unnoticed" if fault["noticed_at"] is None else f"noticed at {fault['noticed_at']:.2f} s"
+    verdict = "recovered" if fault["recovered"] else "not recovered"
+    return f", {fault['name']} at {fault['injected_at']:.2f} s, {noticed}, {verdict}"
 
 
 def _run_pouring(options: dict[str, Any], observers: Sequence[Observer], echo: Echo) -> dict[str, Any]:
@@ -229,6 +244,14 @@ def _learned_script_summary(result: dict[str, Any]) -> str:
     )
 
 
+FAULTS = {
+    "none": "no fault",
+    "slip": "the carried object drops 0.4-0.6 of the way along its carry; the robot grasps it again where it lies",
+    "move": "the tutor moves the bottom object by 5-10 cm while the robot carries the top one (one-handed)",
+    "blackout": "the object sensors report nothing for 2 s during the carry; the robot holds while unsure",
+}
+"""The learned stacking's faults (`tutelage.scenarios.faults`), and what each is."""
+
 MOVEMENTS = {
     "tracked": "the GMR mean tracked, the start offset faded out",
     "optimised": "attractor vectors optimised by R-Prop (eq. 10), planned while the robot reaches and lifts",
@@ -255,6 +278,7 @@ SCENARIOS: dict[str, Scenario] = {
             ),
             "sensor": Option(dict(SENSORS), "tracker", "how the robot sees"),
             "movement": Option(MOVEMENTS, "tracked", "how the learned movement is made"),
+            "fault": Option(FAULTS, "none", "a fault the world injects while the robot carries the top object"),
             "tutor": Option(
                 {
                     "none": "no tutor",
