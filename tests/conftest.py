@@ -21,6 +21,7 @@ from tutelage.description.robot import builtin_humanoid
 from tutelage.description.tutor import builtin_tutor
 from tutelage.learning import learn_skill, synthetic
 from tutelage.memory.procedural import ProceduralMemory
+from tutelage.scenarios.faults import make_fault
 from tutelage.scenarios.tutor_script import load_script
 from tutelage.viewer.recorder import RunRecorder
 from tutelage.viewer.run_record import RunRecord, load_run
@@ -29,12 +30,15 @@ NEW_OBJECTS = {"blocks": ("cyan", "magenta"), "candle": ("candle", "holder")}
 """The objects the instruction names, top then bottom, by object set."""
 
 
-def instructed_session(hands: str, objects: str = "blocks", seed: int = 0, optimise: bool = False) -> InteractiveSession:
-    """The teaching scene with only the final instruction played: cyan onto magenta, or the candle into its holder."""
+def instructed_session(hands: str, objects: str = "blocks", seed: int = 0, optimise: bool = False,
+                       fault: str = "none") -> InteractiveSession:
+    """The teaching scene with only the final instruction played: cyan onto magenta, or the candle into its holder;
+    the world injects `fault` (`tutelage.scenarios.faults`) while the robot carries the top one."""
     taught = load_script(STACKING_SCRIPT, seed)
     scene = with_candle(taught.scene, seed) if objects == "candle" else taught.scene
     return InteractiveSession(builtin_humanoid(), scene, builtin_tutor(), instruction(*NEW_OBJECTS[objects], hands),
-                              ProceduralMemory.shipped("stacking"), "stacking", seed=seed, echo=None, optimise=optimise)
+                              ProceduralMemory.shipped("stacking"), "stacking", seed=seed, echo=None, optimise=optimise,
+                              fault=make_fault(fault, *NEW_OBJECTS[objects], seed))
 
 
 def reproduce(interactive: InteractiveSession, space: str) -> InteractiveSession:
@@ -51,7 +55,7 @@ def reproduce(interactive: InteractiveSession, space: str) -> InteractiveSession
 
 @pytest.fixture(scope="session")
 def instructed():
-    """`instructed_session(hands, objects="blocks", seed=0, optimise=False)`, for tests that run one themselves."""
+    """`instructed_session(hands, objects="blocks", seed=0, optimise=False, fault="none")`, for tests that run one themselves."""
     return instructed_session
 
 

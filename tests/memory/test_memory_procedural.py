@@ -63,6 +63,24 @@ def test_the_one_handed_slot_leaves_L2_fixed_to_the_world(memory):
     assert memory["one_handed"].slot.attached == {"L1": "left"}
 
 
+def test_a_step_needs_sensed_only_the_objects_no_hand_holds_while_it_acts(memory):
+    """A reach or grasp needs its object; the skill the related object no hand holds; lift, release, return none."""
+    one, both = memory.sequences["one_handed"], memory.sequences["bimanual"]
+    assert [step.sensed for step in one.steps] == [("L1",), ("L1",), (), ("L2",), (), ()]
+    assert both.steps[0].sensed == ("L1", "L2") and both.steps[3].sensed == ()
+
+
+def test_a_dropped_object_is_taken_again_by_its_own_hand_and_lifted_as_before(memory):
+    regrasp = memory.sequences["bimanual"].regrasp("L2")
+    assert [(step.name, step.kind, dict(step.hands), dict(step.heights), step.gaze) for step in regrasp] == [
+        ("regrasp_L2_reach", "reach", {"right": "L2"}, {}, "L2"),
+        ("regrasp_L2_grasp", "grasp", {"right": "L2"}, {}, "L2"),
+        ("regrasp_L2_lift", "lift", {}, {"L2": 0.06}, "L2"),
+    ]
+    assert [step.name for step in memory.sequences["one_handed"].regrasp("L1")] == [
+        "regrasp_L1_reach", "regrasp_L1_grasp", "regrasp_L1_lift"]
+
+
 def test_the_instructions_are_the_left_hand_and_both_hands(memory):
     assert {s.name: s.instruction for s in memory.sequences.values()} == {
         "one_handed": "left_hand_raised",

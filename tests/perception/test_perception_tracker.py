@@ -92,3 +92,14 @@ def test_the_tutor_markers_reach_the_memory():
     _run(world, tracker, 0.1)
     assert set(pom.tutor_percepts) == {"head", "left_hand", "right_hand"}
     np.testing.assert_allclose(pom.tutor_percepts["head"].position, world.tutor_site_pose("head_center").position)
+
+
+def test_in_a_blackout_of_the_worlds_sensors_nothing_is_reported_until_it_ends():
+    world, pom, tracker = _setup(TrackerSettings(latency=0.0), tutor=True)
+    _run(world, tracker, 0.2)
+    world.sensors_dark_until = world.time + 2.0
+    seen = pom.objects["red"].last_update, pom.tutor_percepts["head"].time
+    _run(world, tracker, 1.9)
+    assert (pom.objects["red"].last_update, pom.tutor_percepts["head"].time) == seen
+    _run(world, tracker, 0.2)
+    assert world.time - pom.objects["red"].last_update < 0.02

@@ -215,3 +215,15 @@ def test_the_shipped_pouring_lesson_pours_five_times_with_the_world_refilling_af
     assert len(pours) == len(refills) == kinds.count("raise_hand") == 5
     assert all(pour < refill < after for pour, refill, after in zip(pours, refills, pours[1:] + [len(kinds)]))
     assert script.scene.contents == {"bottle": 10}
+
+
+def test_a_gesture_added_after_the_script_is_over_is_played():
+    world = World(builtin_humanoid(), stacking_scene(0), tutor=builtin_tutor())
+    tutor = _play(world, [g.Wait(0.2)], linger=0.1)
+    tutor.add(g.Wait(0.3))
+    assert not tutor.done
+    while not tutor.done:
+        tutor.step(world.time)
+        world.step()
+    assert [record.gesture["gesture"] for record in tutor.timeline] == ["wait", "wait"]
+    assert tutor.timeline[1].end - tutor.timeline[1].start == pytest.approx(0.3, abs=0.011)
