@@ -55,6 +55,7 @@ def test_bad_value_lists_are_refused(text: str):
         (["stacking", "--noise", "-0.001"], "argument --noise"),
         (["stacking", "--workers", "0"], "argument --workers"),
         (["stacking", "--ray", "auto", "--workers", "2"], "--workers sizes the local pool"),
+        (["stacking", "--fault", "slip,move", "--hands", "both"], "--fault move needs --hands one"),
     ],
 )
 def test_a_bad_value_is_one_line_naming_the_option(argv, expected, tmp_path, capsys):
@@ -85,6 +86,12 @@ def test_conditions_are_the_product_and_only_tracker_runs_take_its_settings():
     assert all("noise" not in c and "dropout" not in c for c in camera)
     assert all(c["noise"] == 0.005 for _, c in plan.conditions if c["sensor"] == "tracker")
     assert len(plan.runs()) == 6 * 3
+
+
+def test_faults_are_a_condition_like_the_hands():
+    plan = sweep.plan_sweep(sweep_args("stacking", "--fault", "slip,blackout", "--seeds", "0-1", "--out", "x"))
+    assert [label for label, _ in plan.conditions] == ["fault=slip", "fault=blackout"]
+    assert [c["fault"] for c, _ in plan.runs()] == ["slip", "slip", "blackout", "blackout"]
 
 
 def test_dropout_is_the_share_of_lost_readings():

@@ -157,7 +157,8 @@ def test_transitions_between_siblings_are_arrows_with_their_events(document):
     arrows = {}
     for g in root.iter(f"{NS}g"):
         if g.get("class") == "transition":
-            arrows[(g.get("data-source"), g.get("data-target"))] = g.find(f"{NS}title").text.split("\n")
+            # two arrows may join the same siblings: into a compound, and into its history marker
+            arrows.setdefault((g.get("data-source"), g.get("data-target")), []).extend(g.find(f"{NS}title").text.split("\n"))
     for transition in document["transitions"]:
         source, target = transition["source"], owners.get(transition["target"], transition["target"])
         if transition["internal"] or source == target or parents[source] != parents[target]:
