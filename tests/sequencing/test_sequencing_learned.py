@@ -178,6 +178,15 @@ def test_a_movement_that_gets_no_nearer_is_done_within_where_the_demonstrations_
         assert "still off by" in movement.failure
 
 
+def test_given_the_sequences_roles_it_keeps_them_whatever_is_linked_now(make_rig, stacking_skill):
+    """The saliency may link others meanwhile (the tutor handles an object): the movement binds the roles it is given."""
+    rig = make_rig()
+    rig.pom.bind({"L1": "green", "L2": "red"})
+    movement = LearnedMovement(stacking_skill(SPACES[0]), roles={"L1": "red", "L2": "green"})
+    assert movement.prepare(rig.ctx)
+    assert movement.objects == {"L1": "red", "L2": "green"}
+
+
 @pytest.mark.parametrize("linked, missing", [({"L1": "red"}, "L2"), ({"L2": "green"}, "L1"), ({}, "L1, L2")])
 def test_a_missing_linked_object_fails_with_a_reason(make_rig, stacking_skill, linked, missing):
     rig = make_rig()

@@ -82,6 +82,17 @@ def test_a_target_out_of_reach_stalls_and_fails_as_unreachable():
     assert keys(reach) <= set(rig.controller.active), "the robot rests at the nearest pose it could reach"
 
 
+def test_a_reach_for_an_object_that_fell_over_fails_at_once_saying_so():
+    lying = upright(*REACHABLE["red"])
+    lying[:3, :3] = [[1.0, 0.0, 0.0], [0.0, 0.0, -1.0], [0.0, 1.0, 0.0]]  # its axis along y: on its side
+    rig = KinematicRobot(ROBOT, OBJECTS, {"red": lying, "green": upright(*REACHABLE["green"])}, dt=DT)
+    reach = ReachPreGrasp("left", "red")
+    assert rig.run(reach, max_time=1.0) is Status.FAILED
+    assert reach.failure == "reach left hand to pre-grasp of red: red lies tilted 90 deg from upright: " \
+                            "the hand grasps upright objects only"
+    assert rig.ctx.time < 0.05 and not keys(reach)
+
+
 def test_a_waypoint_not_reached_in_time_times_out():
     """A slow attractor (5 cm/s) has not settled, so has not stalled, when the time-out comes."""
     rig = robot_at(REACHABLE)

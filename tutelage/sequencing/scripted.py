@@ -86,13 +86,32 @@ class LookAt(Primitive):
         return Status.DONE
 
 
+GRASPABLE_TILT = math.radians(20.0)
+"""[rad] an object whose axis is tilted farther than this from upright cannot be grasped: the hands take
+objects from the side, the grasp axis along the object's (one that fell over lies out of their reach)."""
+
+
 class ReachPreGrasp(AttractorPrimitive):
-    """Bring the hand to `standoff` metres in front of its grasp target on `obj`."""
+    """Bring the hand to `standoff` metres in front of its grasp target on `obj`.
+
+    It fails at once, saying so, if `obj` lies tilted more than `GRASPABLE_TILT` (it fell over).
+    """
 
     def __init__(self, side: str, obj: str, standoff: float = 0.08) -> None:
         super().__init__()
         self.side, self.obj, self.standoff = side, obj, standoff
         self.name = f"reach {side} hand to pre-grasp of {obj}"
+        self.unfit: str | None = None
+
+    def start(self, ctx: RobotContext) -> None:
+        tilt = math.acos(float(np.clip(ctx.pom.pose(self.obj)[2, 2], -1.0, 1.0)))
+        self.unfit = None if tilt <= GRASPABLE_TILT else (
+            f"{self.obj} lies tilted {math.degrees(tilt):.0f} deg from upright: the hand grasps upright objects only")
+        if self.unfit is None:
+            super().start(ctx)
+
+    def tick(self, ctx: RobotContext) -> Status:
+        return self.fail(ctx, self.unfit) if self.unfit is not None else super().tick(ctx)
 
     def plan(self, ctx: RobotContext) -> list[list[TaskGoal]]:
         target = place_grasp_target(ctx.pom, self.obj, self.side)
