@@ -21,15 +21,13 @@ from __future__ import annotations
 
 import math
 from abc import ABC, abstractmethod
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 
 from tutelage.scenarios.gestures import Move
+from tutelage.scenarios.tutor import ScriptedTutor
 from tutelage.scenarios.world import World
-
-if TYPE_CHECKING:
-    from tutelage.scenarios.tutor import ScriptedTutor
 
 FAULTS = ("none", "slip", "move", "blackout")
 """The values of `--fault`; "none" injects nothing."""
@@ -80,12 +78,12 @@ class Fault(ABC):
         holding = any(world.held_object(side) == self.top for side in world.robot.hands)
         if self._taken_at is None and holding:
             self._taken_at = world.object_pose(self.top).position.copy()
-        if holding and self.due(world, carry_share(world, self.top, self.bottom, self._taken_at)):
+        if holding and self.due(carry_share(world, self.top, self.bottom, self._taken_at)):
             self.injected_at = world.time
             self.inject(world, tutor)
 
     @abstractmethod
-    def due(self, world: World, share: float) -> bool:
+    def due(self, share: float) -> bool:
         """Whether to inject now, `top` being `share` of its carry along (and held)."""
 
     @abstractmethod
@@ -101,17 +99,24 @@ class Fault(ABC):
         return {"name": self.name, "injected_at": at, **self.details}
 
 
-class Slip(Fault):
-    """The carried object drops out of the hand, `SLIP_SHARE` of its carry along."""
+class AtShare(Fault):
+    """A fault that comes when the carried object is a drawn share of its carry along, within `shares`."""
 
-    name = "slip"
+    shares: tuple[float, float] = (0.0, 1.0)
 
     def __init__(self, top: str, bottom: str, rng: np.random.Generator) -> None:
         super().__init__(top, bottom, rng)
-        self.share = float(rng.uniform(*SLIP_SHARE))
+        self.share = float(rng.uniform(*self.shares))
 
-    def due(self, world: World, share: float) -> bool:
+    def due(self, share: float) -> bool:
         return share >= self.share
+
+
+class Slip(AtShare):
+    """The carried object drops out of the hand, `SLIP_SHARE` of its carry along."""
+
+    name = "slip"
+    shares = SLIP_SHARE
 
     def inject(self, world: World, tutor: ScriptedTutor | None) -> None:
         side = next(side for side in world.robot.hands if world.held_object(side) == self.top)
@@ -131,17 +136,11 @@ class Slip(Fault):
         self.details["lies_tilted_deg"] = round(math.degrees(math.acos(min(1.0, pose.rotation[2, 2]))), 1)
 
 
-class Blackout(Fault):
+class Blackout(AtShare):
     """The object sensors report nothing for `BLACKOUT_SECONDS`, from `BLACKOUT_SHARE` of the carry on."""
 
     name = "blackout"
-
-    def __init__(self, top: str, bottom: str, rng: np.random.Generator) -> None:
-        super().__init__(top, bottom, rng)
-        self.share = float(rng.uniform(*BLACKOUT_SHARE))
-
-    def due(self, world: World, share: float) -> bool:
-        return share >= self.share
+    shares = BLACKOUT_SHARE
 
     def inject(self, world: World, tutor: ScriptedTutor | None) -> None:
         world.sensors_dark_until = world.time + BLACKOUT_SECONDS
@@ -165,7 +164,7 @@ class TutorMove(Fault):
         self.angle = float(rng.uniform(0.0, 2.0 * math.pi))
         self._from: np.ndarray | None = None
 
-    def due(self, world: World, share: float) -> bool:
+    def due(self, share: float) -> bool:
         return True  # as soon as the robot holds it
 
     def inject(self, world: World, tutor: ScriptedTutor | None) -> None:
