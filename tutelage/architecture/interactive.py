@@ -271,10 +271,11 @@ class InteractiveSession:
         return events
 
     def _sureness(self, now: float) -> list[ChartEvent]:
-        """ObjectUnsure / ObjectSure as the bound linked objects no hand holds turn unsure or sure again."""
+        """ObjectUnsure / ObjectSure as the bound linked objects no hand holds turn unsure or sure again, while reproducing."""
         pom, events = self.session.pom, []
-        unsure = {role: why for role, obj in self.roles.items() if obj in pom.objects and pom.holder(obj) is None
-                  for why in [self._why_unsure(obj)] if why is not None}
+        reproducing = self.chart.outcome is None  # the roles are bound from a sequence's start to its outcome
+        unsure = {role: why for role, obj in self.roles.items() if reproducing and obj in pom.objects
+                  and pom.holder(obj) is None for why in [self._why_unsure(obj)] if why is not None}
         for role, why in unsure.items():
             if role not in self._unsure:
                 self._incident(now, "unsure", self.roles[role], role, why)
