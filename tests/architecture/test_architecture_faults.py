@@ -79,7 +79,7 @@ def _survived(instructed, reproduced, fault: str, seed: int, noticed: str) -> di
 @pytest.mark.slow
 def test_the_robot_takes_a_slipped_object_again_where_it_lies_and_stacks_it(instructed, reproduced):
     run = _survived(instructed, reproduced, "slip", 4, "dropped cyan (L1)")
-    assert {"one_handed_regrasp_L1_reach", "one_handed_regrasp_L1_grasp", "one_handed_regrasp_L1_lift"} <= run["states"]
+    assert {f"one_handed_regrasp_L1_{step}" for step in ("settle", "reach", "grasp", "lift")} <= run["states"]
     assert run["record"]["lies_at"][2] < 0.73, "it fell to the table"
 
 

@@ -448,10 +448,10 @@ def _in_skill(chart):
 def test_a_dropped_object_is_taken_again_where_it_lies_then_the_skill_goes_on(chart, host):
     _in_skill(chart)
     chart.dispatch(ObjectDropped(5.0, "cyan", "left", "L1"))
-    assert leaf(chart) == ["one_handed_regrasp_L1_reach", "gaze_L1"]
+    assert leaf(chart) == ["one_handed_regrasp_L1_settle", "gaze_L1"]
     assert "one_handed_skill" not in host.running_states() and "one_handed" in host.running_states()
     assert any("dropped" in line and "again where it lies" in line for line in host.lines)
-    for step in ("reach", "grasp", "lift"):
+    for step in ("settle", "reach", "grasp", "lift"):
         converge(chart, f"one_handed_regrasp_L1_{step}")
     assert leaf(chart) == ["one_handed_skill", "gaze_L2"]
     assert [task.state for task in host.started].count("one_handed_skill") == 2
@@ -460,6 +460,7 @@ def test_a_dropped_object_is_taken_again_where_it_lies_then_the_skill_goes_on(ch
 def test_a_regrasp_that_cannot_reach_fails_saying_why(chart):
     _in_skill(chart)
     chart.dispatch(ObjectDropped(5.0, "cyan", "left", "L1"))
+    converge(chart, "one_handed_regrasp_L1_settle")
     chart.dispatch(PrimitiveFailed(6.0, "one_handed_regrasp_L1_reach", "reach", reason="cyan is out of reach"))
     assert chart.outcome == "reach_failed"
 
@@ -497,4 +498,4 @@ def test_a_drop_while_holding_for_an_unsure_object_goes_to_the_regrasp(chart, ho
     host.unsure_roles = {"L2": "unseen"}
     chart.dispatch(ObjectUnsure(5.0, "magenta", "L2", "unseen"))
     chart.dispatch(ObjectDropped(5.5, "cyan", "left", "L1"))
-    assert leaf(chart) == ["one_handed_regrasp_L1_reach", "gaze_L1"]
+    assert leaf(chart) == ["one_handed_regrasp_L1_settle", "gaze_L1"]

@@ -18,7 +18,15 @@ from tutelage.kinematics.tasks import Position
 from tutelage.scenarios.scene import GREEN, RED, Table
 from tutelage.sequencing.kinematic import KinematicRobot
 from tutelage.sequencing.primitive import Parallel, RobotContext, Sequence, Status
-from tutelage.sequencing.scripted import LOADED_ACCELERATION, CarryTo, Grasp, ReachPreGrasp, Release, ReturnToRest
+from tutelage.sequencing.scripted import (
+    LOADED_ACCELERATION,
+    AwaitRest,
+    CarryTo,
+    Grasp,
+    ReachPreGrasp,
+    Release,
+    ReturnToRest,
+)
 
 ROBOT = builtin_humanoid()
 DT = 0.01  # the session's control period [s]
@@ -91,6 +99,34 @@ def test_a_reach_for_an_object_that_fell_over_fails_at_once_saying_so():
     assert reach.failure == "reach left hand to pre-grasp of red: red lies tilted 90 deg from upright: " \
                             "the hand grasps upright objects only"
     assert rig.ctx.time < 0.05 and not keys(reach)
+
+
+def test_waiting_for_an_object_to_rest_ends_once_it_has_stayed_put():
+    rig = robot_at(REACHABLE)
+    falling = {"z": 0.2}
+
+    def fall() -> None:  # the memory sees red come down 1 cm per period, onto the table
+        falling["z"] = max(0.0, falling["z"] - 0.01)
+        pose = upright(*REACHABLE["red"])
+        pose[2, 3] += falling["z"]
+        rig.pom.tree.set_world_pose("red", pose)
+
+    wait = AwaitRest("red")
+    assert rig.run(wait, max_time=3.0, each=fall) is Status.DONE, wait.failure
+    assert 0.2 + wait.still - 0.02 <= rig.ctx.time <= 0.2 + wait.still + 0.05
+
+
+def test_waiting_for_an_object_that_never_rests_fails_saying_so():
+    rig = robot_at(REACHABLE)
+    wait = AwaitRest("red", timeout=0.5)
+
+    def roll() -> None:
+        pose = rig.pom.pose("red")
+        pose[1, 3] += 0.01
+        rig.pom.tree.set_world_pose("red", pose)
+
+    assert rig.run(wait, max_time=2.0, each=roll) is Status.FAILED
+    assert wait.failure == "wait for red to come to rest: it did not come to rest within 0.5 s"
 
 
 def test_a_waypoint_not_reached_in_time_times_out():

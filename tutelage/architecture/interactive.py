@@ -68,7 +68,7 @@ from tutelage.sequencing.learner import (
     support_gap_at,
 )
 from tutelage.sequencing.primitive import Primitive, RobotContext, Status
-from tutelage.sequencing.scripted import LookAt
+from tutelage.sequencing.scripted import AwaitRest, LookAt
 from tutelage.sequencing.steps import scripted_primitive
 
 TUTOR_HAND = Sphere(0.045)
@@ -415,6 +415,8 @@ class InteractiveSession:
             return None
         if kind == "look_at":
             return Gazing(task.target, self._look)
+        if kind == "await_rest":
+            return AwaitRest(self.roles[task.target])
         if kind == "watch":
             return WatchingTheTutor(self.session.attention, self._look, self.has_skill)
         if kind == "sequence":

@@ -23,8 +23,9 @@ The shape (ids as in `describe_chart`):
         one_handed              one_handed_steps (history one_handed_resume)
                                   one_handed_reach -> ..._grasp -> ..._lift -> ..._skill
                                   -> ..._release -> ..._return, on their own "converged"
-                                  one_handed_regrasp_L1   L1 dropped (touch): reach, grasp, lift
-                                                          it where it lies, then the skill again
+                                  one_handed_regrasp_L1   L1 dropped (touch): wait until it rests,
+                                                          reach, grasp, lift it where it lies, then
+                                                          the skill again
                                 one_handed_stopped   the tutor's stop signal holds it here
                                 one_handed_unsure    a linked object the step needs is unsure
                                                      (eq. 1, or in the tutor's hand): it holds
@@ -73,10 +74,11 @@ class Task:
 
     state: id of the chart state that runs it; the primitive's events must carry it.
     primitive: "attention", "segmentation", "look_at", "watch" (the attention,
-        keeping the tutor in view once a skill is learned), "hold", "sequence" (prepare the
+        keeping the tutor in view once a skill is learned), "hold", "await_rest" (wait
+        until the linked object `target` is at rest: a dropped one), "sequence" (prepare the
     learned skill for a sequence: slot it, optimise ahead) or a step kind of procedural
     memory ("reach", "grasp", "lift", "skill", "release", "place", "return").
-    target: what a "look_at" looks at: "tutor", "L1", "L2".
+    target: what a "look_at" looks at ("tutor", "L1", "L2"), or what an "await_rest" waits for.
     sequence, step: the procedural-memory sequence and step it belongs to, if any.
     """
 
@@ -313,12 +315,14 @@ def _sequence_state(sequence: MovementSequence, chart: _Declaration, failures: M
     steps = {state_id: State(initial=index == 0) for index, state_id in enumerate(ids)}
     skill = steps[ids[next(i for i, step in enumerate(sequence.steps) if step.slot is not None)]]
     regrasps = {role: sequence.regrasp(role) for role in sequence.slot.attached}
-    regrasp_states = {role: {f"{name}_{step.name}": State(initial=index == 0) for index, step in enumerate(chain)}
-                      for role, chain in regrasps.items() if chain}
+    regrasp_states = {role: {f"{name}_{step.name}": State() for step in chain} for role, chain in regrasps.items() if chain}
+    settle = {role: State(initial=True) for role in regrasp_states}
     history = HistoryState()
     holder = _compound(f"{name}_steps", {
         **steps,
-        **{f"{name}_regrasp_{role}": _compound(f"{name}_regrasp_{role}", states) for role, states in regrasp_states.items()},
+        **{f"{name}_regrasp_{role}": _compound(f"{name}_regrasp_{role}", {f"{name}_regrasp_{role}_settle": settle[role],
+                                                                          **states})
+           for role, states in regrasp_states.items()},
         f"{name}_resume": history,
     })
     stopped, unsure, done = State(), State(), State(final=True)
@@ -351,10 +355,16 @@ def _sequence_state(sequence: MovementSequence, chart: _Declaration, failures: M
     chart.on(Posture.LEFT.value, stopped, history)
     chart.on("object_sure", unsure, history, cond="all_sure", on="say_sure")
     for role, states in regrasp_states.items():
+        settle_id = f"{name}_regrasp_{role}_settle"
+        chart.tasks[settle_id] = (Task(settle_id, "await_rest", target=role),)
+        chart.gaze_of[settle_id] = role
+        chart.on("converged", settle[role], next(iter(states.values())), cond="is_own")
+        for trigger in ("failed", "timed_out"):
+            chart.on(trigger, settle[role], failures["sequence_failed"], cond="is_own", on="say_failure")
         dropped = _signal_guard(f"dropped_{role}", lambda signal, role=role: isinstance(signal, ObjectDropped)
                                 and signal.role == role)
         for source in (holder, stopped, unsure):
-            chart.on("object_dropped", source, next(iter(states.values())), cond=dropped, on="say_dropped")
+            chart.on("object_dropped", source, settle[role], cond=dropped, on="say_dropped")
     return state
 
 

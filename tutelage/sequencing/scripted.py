@@ -91,6 +91,34 @@ GRASPABLE_TILT = math.radians(20.0)
 objects from the side, the grasp axis along the object's (one that fell over lies out of their reach)."""
 
 
+class AwaitRest(Primitive):
+    """Hold still until object `obj` is at rest where the sensors place it (a dropped object falls and rolls).
+
+    Done once its sensed position has stayed within `tolerance` [m] for `still` [s];
+    fails if that has not happened within `timeout` [s].
+    """
+
+    def __init__(self, obj: str, tolerance: float = 0.004, still: float = 0.5, timeout: float = 6.0) -> None:
+        self.obj, self.tolerance, self.still, self.timeout = obj, tolerance, still, timeout
+        self.name = f"wait for {obj} to come to rest"
+        self._began = self._since = 0.0
+        self._at = np.zeros(3)
+
+    def start(self, ctx: RobotContext) -> None:
+        self._began = self._since = ctx.time
+        self._at = ctx.pom.pose(self.obj)[:3, 3].copy()
+
+    def tick(self, ctx: RobotContext) -> Status:
+        here = ctx.pom.pose(self.obj)[:3, 3]
+        if np.linalg.norm(here - self._at) > self.tolerance:
+            self._since, self._at = ctx.time, here.copy()
+        if ctx.time - self._since >= self.still:
+            return Status.DONE
+        if ctx.time - self._began > self.timeout:
+            return self.fail(ctx, f"it did not come to rest within {self.timeout:g} s")
+        return Status.RUNNING
+
+
 class ReachPreGrasp(AttractorPrimitive):
     """Bring the hand to `standoff` metres in front of its grasp target on `obj`.
 
