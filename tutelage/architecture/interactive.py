@@ -280,7 +280,7 @@ class InteractiveSession:
             if role not in self._unsure:
                 self._incident(now, "unsure", self.roles[role], role, why)
                 events.append(ObjectUnsure(now, self.roles[role], role, why))
-        for role in self._unsure.keys() - unsure.keys():
+        for role in [r for r in self._unsure if r not in unsure]:  # in order: a set's would vary from run to run
             self._incident(now, "sure", self.roles[role], role, None)
             events.append(ObjectSure(now, self.roles[role], role))
         self._unsure = unsure
