@@ -292,7 +292,7 @@ class InteractiveSession:
         certainty = pom.confidence(name)
         if certainty < SURE:
             return f"no sensor has reported it for {pom.time - pom.objects[name].last_update:.2f} s " \
-                   f"(confidence {certainty:.6f} < {SURE:.6f})"
+                   f"(confidence 1 - {1.0 - certainty:.1e}, below 1 - {1.0 - SURE:.1e})"
         tutor = pom.tutor
         if tutor is not None:
             centre = pom.pose(feature_frame(name, "center"))[:3, 3]
