@@ -87,7 +87,7 @@ UNSURE_AFTER = 0.25
 SURE = confidence(UNSURE_AFTER)
 """The confidence (eq. 1) a linked object needs for a step to act on it. Eq. (1) with the paper's
 parameters stays near 1 for seconds (it is how long the robot believes in an object it does not
-see); acting needs fresher percepts, so the threshold is its value at `UNSURE_AFTER` (1 - 8e-7)."""
+see); acting needs fresher percepts, so the threshold is its value at `UNSURE_AFTER` (1 - 5e-7)."""
 HANDLING = 0.2
 """[m] a tutor's hand this near a linked object's centre may be moving it: the robot is unsure of it."""
 CENTRES = "L1.center@L2.center"
