@@ -488,10 +488,15 @@ def test_a_drop_of_an_object_no_slot_holds_moves_nothing(chart):
     assert leaf(chart) == ["one_handed_skill", "gaze_L2"]
 
 
-def test_an_unsure_object_the_step_needs_holds_it_until_all_are_sure(chart, host):
+def _unsure_in_skill(chart, host) -> None:
+    """In the learned movement, L2 (magenta) becomes unsure: unseen."""
     _in_skill(chart)
     host.unsure_roles = {"L2": "unseen"}
     chart.dispatch(ObjectUnsure(5.0, "magenta", "L2", "unseen"))
+
+
+def test_an_unsure_object_the_step_needs_holds_it_until_all_are_sure(chart, host):
+    _unsure_in_skill(chart, host)
     assert leaf(chart) == ["one_handed_unsure", "gaze_L2"]
     assert "one_handed_skill" not in host.running_states()
     host.unsure_roles = {}
@@ -511,8 +516,6 @@ def test_an_unsure_object_the_step_does_not_need_moves_nothing(chart):
 
 
 def test_a_drop_while_holding_for_an_unsure_object_goes_to_the_regrasp(chart, host):
-    _in_skill(chart)
-    host.unsure_roles = {"L2": "unseen"}
-    chart.dispatch(ObjectUnsure(5.0, "magenta", "L2", "unseen"))
+    _unsure_in_skill(chart, host)
     chart.dispatch(ObjectDropped(5.5, "cyan", "left", "L1"))
     assert leaf(chart) == ["one_handed_regrasp_L1_settle", "gaze_L1"]
