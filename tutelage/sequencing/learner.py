@@ -117,8 +117,9 @@ def demonstration_from_memory(
     if moved_by < MIN_DISPLACEMENT and turned < MIN_TURN:
         raise NotADemonstration(f"{label}: {l1} ended {moved_by * 100:.1f} cm from where it began relative to {l2}"
                                 f" and never turned more than {np.degrees(turned):.0f} deg")
+    poses = world_poses(window)
     for sample, when in ((0, "began"), (-1, "ended")):
-        gap = support_gap(window, pom, moved, sample)
+        gap = support_gap_at(pom, moved, {name: track[sample] for name, track in poses.items()})
         if gap > REST_GAP:
             raise NotADemonstration(f"{label}: {moved} {when} in the air, {gap * 100:.1f} cm from anything it could stand on")
     return demonstration
@@ -141,11 +142,6 @@ def last_rest(memory: ShortTermMemory, pom: PersistentObjectMemory, moved: str, 
         if support_gap_at(pom, moved, {name: track[sample] for name, track in poses.items()}) <= REST_GAP:
             return float(window.times[sample])
     return start
-
-
-def support_gap(window: Window, pom: PersistentObjectMemory, moved: str, sample: int = -1) -> float:
-    """[m] how far `moved` is above the nearest surface under it, at the window's `sample` (see `support_gap_at`)."""
-    return support_gap_at(pom, moved, {name: track[sample] for name, track in world_poses(window).items()})
 
 
 def world_poses(window: Window) -> dict[str, np.ndarray]:
