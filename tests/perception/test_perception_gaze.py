@@ -67,6 +67,21 @@ def test_waiting_for_the_tutor_looks_at_the_head():
     assert attention.target == "tutor.head" and np.linalg.norm(gaze - head) < 0.05
 
 
+@pytest.mark.parametrize("unseen, drawn", [(0.5, False), (3.0, True)])
+def test_a_hand_no_sensor_reports_draws_the_gaze_after_a_second(unseen, drawn):
+    """A still hand the camera lost (it sits below the view) is looked for where the model holds it."""
+    pom, attention = _attention({"red": (0.45, 0.15)}, {"red": 0.1})
+    head = np.array([1.0, 0.0, 1.6])
+    hand = np.array([0.7, -0.3, 0.8])
+    parts = {"head": head, "left_hand": head, "right_hand": hand, "left_shoulder": head, "right_shoulder": head}
+    pom.observe_tutor({"head": head, "left_hand": head, "right_hand": hand}, 1.0)
+    pom.observe_tutor({"head": head, "left_hand": head}, 1.0 + unseen)
+    pom.tutor = TutorState(1.0 + unseen, np.zeros(19), np.eye(4), parts, frozenset({"head", "left_hand"}))
+    pom.observe("red", pom.pose("red"), 1.0 + unseen)
+    attention.update()
+    assert (attention.target == "tutor.right_hand") == drawn
+
+
 def _pointing_tutor(pom: PersistentObjectMemory, hand: np.ndarray, time: float) -> None:
     """A tutor whose right arm is stretched from its shoulder to `hand` (3,), held still."""
     shoulder = np.array([0.95, -0.2, 1.35])

@@ -560,13 +560,16 @@ class WatchingTheTutor(Primitive):
 
     @staticmethod
     def _hand_going_up(pom: PersistentObjectMemory) -> bool:
-        """Whether a tutor's hand is up near its shoulder, away from every object: a posture is
-        coming, which the camera sees only with the tutor in view (no object and the raised
-        hand fit in its view together)."""
+        """Whether a tutor's hand a sensor sees is up near its shoulder, away from every object: a
+        posture is coming, which the camera sees only with the tutor in view (no object and the
+        raised hand fit in its view together). A lost hand is not known to be going up: the
+        attention looks for it instead."""
         tutor = pom.tutor
         if tutor is None:
             return False
         for side in ("left", "right"):
+            if f"{side}_hand" not in tutor.seen:
+                continue
             hand = tutor.parts[f"{side}_hand"]
             up = hand[2] > tutor.parts[f"{side}_shoulder"][2] - RAISING_BELOW_SHOULDER
             if up and all(np.linalg.norm(hand - pom.pose(name)[:3, 3]) > HAND_AT_OBJECT for name in pom.objects):

@@ -5,7 +5,9 @@
 with s_i the saliency and w_i a weight that grows for objects near the border of the
 camera's field of view, so that the robot keeps every salient object in view. The
 tutor's hands join the sum with a saliency that grows with their speed (a gesturing
-hand draws the eye, and the robot must see it to read the gesture), and the tutor's
+hand draws the eye, and the robot must see it to read the gesture) or with the time no
+sensor has reported them (a lost hand is looked for where the tutor model holds it:
+demonstrations and postures both come from the hands), and the tutor's
 head with its own weight, raised strongly while the robot waits for the tutor's
 answer, so the robot then looks at the tutor. When nothing is salient
 the robot looks in a default direction (the middle of the table); when it waits for
@@ -31,7 +33,9 @@ class GazeSettings:
         confidence: c_s, the confidence an object needs to attract the gaze.
         border_gain: how much the weight rises at the border of the field of view.
         border_start: fraction of the half field of view where the rise starts.
-        hand_saliency: a tutor hand's saliency at `hand_speed` or faster (less when slower).
+        hand_saliency: a tutor hand's saliency at `hand_speed` or faster (less when slower),
+            or when no sensor has reported it for `lost_hand_after` + `lost_hand_ramp`
+            seconds (rising from 0 at `lost_hand_after`).
         head_saliency: the tutor head's saliency in the sum.
         head_weight: its weight normally, `waiting_head_weight` while waiting (the robot
             looks at the tutor) and `expecting_head_weight` while expecting (the tutor is
@@ -45,6 +49,8 @@ class GazeSettings:
     border_start: float = 0.5
     hand_saliency: float = 0.4
     hand_speed: float = 0.3
+    lost_hand_after: float = 1.0
+    lost_hand_ramp: float = 1.0
     head_saliency: float = 0.15
     head_weight: float = 0.0
     waiting_head_weight: float = 400.0
@@ -98,6 +104,14 @@ class Attention:
         weights[local[:, 2] <= 1e-6] = 1.0 + self.settings.border_gain  # behind the camera: as far out as it gets
         return weights
 
+    def _lost(self, side: str) -> float:
+        """0 while the tutor's hand on `side` is reported (or was never), rising to 1 as it stays unreported."""
+        percept = self.pom.tutor_percepts.get(f"{side}_hand")
+        if percept is None:
+            return 0.0
+        unseen = self.pom.time - percept.time - self.settings.lost_hand_after
+        return float(np.clip(unseen / self.settings.lost_hand_ramp, 0.0, 1.0))
+
     def update(self) -> np.ndarray:
         """The gaze point now, world (3,); also kept in `gaze_point`, and what dominates it in `target`."""
         settings = self.settings
@@ -112,7 +126,7 @@ class Attention:
                 names.append(name)
         if self.pom.tutor is not None:
             for side in ("left", "right"):
-                activity = min(1.0, self.saliency.hand_speed(side) / settings.hand_speed)
+                activity = max(min(1.0, self.saliency.hand_speed(side) / settings.hand_speed), self._lost(side))
                 if activity > 0.0:
                     points.append(self.pom.tutor.parts[f"{side}_hand"])
                     weights.append(settings.hand_saliency * activity)
