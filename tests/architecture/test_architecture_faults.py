@@ -10,7 +10,7 @@ import pytest
 
 from tutelage.architecture.learned_stacking import fault_record
 from tutelage.scenarios.success import check_stacking
-from tutelage.sequencing.events import ObjectDropped, ObjectSure, ObjectUnsure
+from tutelage.sequencing.events import ObjectDropped, ObjectLost, ObjectSure, ObjectUnsure
 
 ROLES = {"L1": "cyan", "L2": "magenta"}
 
@@ -51,6 +51,39 @@ def test_in_a_blackout_the_linked_objects_turn_unsure_and_sure_again_when_seen(i
     assert kinds == [("ObjectUnsure", "L1"), ("ObjectUnsure", "L2"), ("ObjectSure", "L1"), ("ObjectSure", "L2")]
     assert "no sensor has reported it for 0.2" in seen[0].why
     assert seen[0].time - (world.sensors_dark_until - 1.0) == pytest.approx(0.25, abs=0.03)
+
+
+def test_a_linked_object_a_sensor_sees_covered_stays_sure(instructed):
+    """Reaching over L2, the robot's arm or what it carries hides it from the camera: no cause to hold."""
+    interactive = _bound(instructed)
+    try:
+        world, pom = interactive.session.world, interactive.session.pom
+        world.sensors_dark_until = world.time + 1.0
+        seen = []
+        while world.time < world.sensors_dark_until:
+            interactive.session.tick()
+            pom.covered("magenta", world.time)  # as the head camera reports it, seeing something in front
+            seen += [e for e in interactive._perceived() if isinstance(e, (ObjectUnsure, ObjectSure))]
+    finally:
+        interactive.close()
+    assert [(type(e).__name__, e.role) for e in seen] == [("ObjectUnsure", "L1")]
+
+
+def test_reproducing_only_the_sequences_roles_can_be_lost(instructed):
+    """The attention may bind L2 to an object the robot has not looked at for long: not the one it stacks on."""
+    interactive = _bound(instructed)
+    try:
+        pom = interactive.session.pom
+        other = next(name for name in pom.objects if name not in ROLES.values())
+        pom.objects[other].last_update = pom.time - 60.0  # confidence near 0
+        pom.linked["L2"] = other
+        quiet = interactive._perceived()
+        pom.objects["magenta"].last_update = pom.time - 60.0
+        lost = interactive._perceived()
+    finally:
+        interactive.close()
+    assert not [e for e in quiet if isinstance(e, ObjectLost)]
+    assert [(e.name, e.role) for e in lost if isinstance(e, ObjectLost)] == [("magenta", "L2")]
 
 
 def test_a_tutors_hand_at_a_linked_object_makes_it_unsure(instructed):

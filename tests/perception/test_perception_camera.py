@@ -232,6 +232,7 @@ def test_an_object_hidden_under_the_table_is_not_updated_and_its_confidence_deca
     np.testing.assert_allclose(rig.pom.pose("red")[:3, 3], seen_at)
     assert rig.pom.confidence("red") < 0.3
     assert rig.pom.confidence("green") > 0.99
+    assert rig.pom.objects["red"].last_missed is not None and not rig.pom.is_covered("red"), "hidden: missed, not covered"
 
 
 def test_an_object_out_of_view_or_cut_off_is_not_updated_until_it_is_seen_again():
@@ -271,6 +272,20 @@ def test_an_object_mostly_hidden_behind_another_is_rejected_as_occluded(wall_y, 
     else:
         (rejection,) = [r for r in frame.rejected if r.label == "red"]
         assert "occluded" in rejection.reason
+
+
+def test_a_known_object_something_stands_in_front_of_is_covered_not_missed():
+    """The robot's own arm over an object hides it just so: it is unseen for a known reason."""
+    red = cylinder("red", radius=0.028, height=0.08, rgba=RED)
+    wall = box("wall", (0.02, 0.16, 0.2), rgba=BLUE)
+    scene = SceneDescription(
+        Table(), {"red": red, "wall": wall}, {"red": Placement(0.45, 0.2), "wall": Placement(0.40, 0.245)}, 0
+    )
+    rig = Rig(scene, known={"red": red})
+    rig.pom.observe("red", rig.world.object_pose("red").matrix(), 0.0)
+    frame = rig.camera.capture()
+    assert "red" not in frame.objects()
+    assert rig.pom.is_covered("red") and rig.pom.unseen_for("red") == 0.0
 
 
 def test_no_detection_of_known_objects_that_are_not_in_the_scene():

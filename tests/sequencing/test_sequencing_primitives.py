@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from scipy.spatial.transform import Rotation
 
 from tutelage.control.collision import CollisionAvoidance
 from tutelage.description.objects import candle_holder, cylinder
@@ -23,6 +24,7 @@ from tutelage.sequencing.scripted import (
     AwaitRest,
     CarryTo,
     Grasp,
+    Lift,
     ReachPreGrasp,
     Release,
     ReturnToRest,
@@ -90,14 +92,36 @@ def test_a_target_out_of_reach_stalls_and_fails_as_unreachable():
     assert keys(reach) <= set(rig.controller.active), "the robot rests at the nearest pose it could reach"
 
 
-def test_a_reach_for_an_object_that_fell_over_fails_at_once_saying_so():
-    lying = upright(*REACHABLE["red"])
-    lying[:3, :3] = [[1.0, 0.0, 0.0], [0.0, 0.0, -1.0], [0.0, 1.0, 0.0]]  # its axis along y: on its side
-    rig = KinematicRobot(ROBOT, OBJECTS, {"red": lying, "green": upright(*REACHABLE["green"])}, dt=DT)
+def lying(x: float, y: float, heading_deg: float) -> np.ndarray:
+    """Red's frame lying on its side at table point (x, y), its axis along `heading_deg` from world y, (4, 4)."""
+    pose = upright(x, y)
+    pose[:3, :3] = (Rotation.from_euler("z", heading_deg, degrees=True) * Rotation.from_euler("x", 90, degrees=True)).as_matrix()
+    pose[2, 3] += OBJECTS["red"].grasp.radius
+    return pose
+
+
+@pytest.mark.parametrize(("side", "heading"), [("left", 90), ("left", 225), ("right", 0), ("right", 315)])
+def test_an_object_lying_on_its_side_is_taken_from_above_and_lifted_upright(side, heading):
+    """Which way the fingers run along a lying object decides whether the arm gets there: the robot
+    imagines the reach first (with the fingers ranking alone, 2 of these 4 stall at the pre-grasp)."""
+    where = REACHABLE["red"] if side == "left" else REACHABLE["green"]
+    rig = KinematicRobot(ROBOT, OBJECTS, {"red": lying(*where, heading)}, dt=DT)
+    take = Sequence("take red", [ReachPreGrasp(side, "red"), Grasp(side, "red"), Lift("red")])
+    assert rig.run(take, max_time=20.0) is Status.DONE, take.failure
+    pose = rig.pom.pose("red")
+    assert rig.pom.held_by(side) == "red"
+    assert np.degrees(np.arccos(pose[2, 2])) < 5.0, "turned upright in the hand"
+    assert pose[2, 3] > TABLE + 0.1
+
+
+def test_a_reach_for_an_object_leaning_over_fails_at_once_saying_so():
+    leaning = upright(*REACHABLE["red"])
+    leaning[:3, :3] = Rotation.from_euler("x", 45, degrees=True).as_matrix()
+    rig = KinematicRobot(ROBOT, OBJECTS, {"red": leaning, "green": upright(*REACHABLE["green"])}, dt=DT)
     reach = ReachPreGrasp("left", "red")
     assert rig.run(reach, max_time=1.0) is Status.FAILED
-    assert reach.failure == "reach left hand to pre-grasp of red: red lies tilted 90 deg from upright: " \
-                            "the hand grasps upright objects only"
+    assert reach.failure == "reach left hand to pre-grasp of red: red is tilted 45 deg from upright: " \
+                            "the hand takes objects standing or lying only"
     assert rig.ctx.time < 0.05 and not keys(reach)
 
 

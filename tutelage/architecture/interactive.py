@@ -83,7 +83,10 @@ HAND_AT_OBJECT = 0.15
 LOST_CONFIDENCE = 0.2
 """A linked object whose confidence (eq. 1) falls below this is lost."""
 UNSURE_AFTER = 0.25
-"""[s] unseen this long, a linked object is unsure: the robot holds still until it is seen again."""
+"""[s] unseen this long, a linked object is unsure: the robot holds still until it is seen again.
+Not while a sensor sees something in front of it (`pom.is_covered`): reaching over an object, the
+robot's own arm or what it carries hides it from the head camera, and holding still would keep it
+hidden."""
 SURE = confidence(UNSURE_AFTER)
 """The confidence (eq. 1) a linked object needs for a step to act on it. Eq. (1) with the paper's
 parameters stays near 1 for seconds (it is how long the robot believes in an object it does not
@@ -241,7 +244,9 @@ class InteractiveSession:
         if linked != self._linked:
             self._linked = linked
             events.append(LinkedObjectsChanged(now, {r: o for r, o in linked.items() if o is not None}))
-        for role, obj in linked.items():
+        # Reproducing, the sequence's roles are what must stay in sight; the attention's binding may
+        # move on to an object the robot has not looked at since (and so whose confidence fell).
+        for role, obj in (self._bound_roles() or linked).items():
             if obj is None or obj not in session.pom.objects:
                 continue
             lost = session.pom.confidence(obj) < LOST_CONFIDENCE
@@ -273,8 +278,7 @@ class InteractiveSession:
     def _sureness(self, now: float) -> list[ChartEvent]:
         """ObjectUnsure / ObjectSure as the bound linked objects no hand holds turn unsure or sure again, while reproducing."""
         pom, events = self.session.pom, []
-        reproducing = self.chart.outcome is None  # the roles are bound from a sequence's start to its outcome
-        unsure = {role: why for role, obj in self.roles.items() if reproducing and obj in pom.objects
+        unsure = {role: why for role, obj in self._bound_roles().items() if obj in pom.objects
                   and pom.holder(obj) is None for why in [self._why_unsure(obj)] if why is not None}
         for role, why in unsure.items():
             if role not in self._unsure:
@@ -286,11 +290,15 @@ class InteractiveSession:
         self._unsure = unsure
         return events
 
+    def _bound_roles(self) -> dict[str, str]:
+        """The linked objects' roles a sequence bound, from its start to its outcome; else empty."""
+        return self.roles if self.chart.outcome is None else {}
+
     def _why_unsure(self, name: str) -> str | None:
         """Why the robot is not sure enough where object `name` is to act on it, or None."""
         pom = self.session.pom
         certainty = pom.confidence(name)
-        if certainty < SURE:
+        if certainty < SURE and not pom.is_covered(name):
             return f"no sensor has reported it for {pom.time - pom.objects[name].last_update:.2f} s " \
                    f"(confidence 1 - {1.0 - certainty:.1e}, below 1 - {1.0 - SURE:.1e})"
         tutor = pom.tutor

@@ -193,6 +193,12 @@ class KinematicTree:
         node = self._node(name)
         self._place(name, node.parent, np.array(pose, dtype=float) if node.parent == WORLD else inverse(self.pose(node.parent)) @ pose)
 
+    def put_at(self, name: str, parent: str, pose: np.ndarray) -> None:
+        """Hang node `name` under `parent` at world pose `pose`, shape (4, 4), adding it or moving it there."""
+        if name in self.nodes:
+            self.remove(name)
+        self.add(name, parent, inverse(self.pose(parent)) @ pose)
+
     def mirror(self, source: KinematicTree) -> None:
         """Give this tree the nodes of `source`: the same names, parents and local placements.
 

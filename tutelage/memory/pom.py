@@ -108,6 +108,7 @@ class ObjectRecord:
     filter: MedianLowPass = field(default_factory=MedianLowPass)
     missed_since: float | None = None
     last_missed: float | None = None
+    last_covered: float | None = None
     carry: TutorCarry | None = None
 
 
@@ -227,6 +228,19 @@ class PersistentObjectMemory:
         if record.last_missed is None or time - record.last_missed > MISS_GAP:
             record.missed_since = time
         record.last_missed = time
+
+    def covered(self, name: str, time: float) -> None:
+        """A sensor looked where object `name` is and saw something else in front of it (a hand,
+        an arm, another object): it is unseen for a reason the sensor knows, not missed."""
+        self.time = max(self.time, time)
+        record = self.objects.get(name)
+        if record is not None:
+            record.last_covered = time
+
+    def is_covered(self, name: str) -> bool:
+        """Whether a sensor saw something in front of object `name` within the last `MISS_GAP` seconds."""
+        record = self._record(name)
+        return record.last_covered is not None and self.time - record.last_covered <= MISS_GAP
 
     def carried_by_tutor(self, name: str, side: str, time: float) -> None:
         """A sensor cannot see object `name` because the tutor's hand on `side` covers it while handling it.

@@ -248,9 +248,10 @@ class HeadCamera:
         """Put a frame's detections into the POM: objects by `observe`, the tutor by `observe_tutor`.
 
         A known object that is not detected although it should show is reported as
-        missed (`_should_show`): it has been taken out of sight (hidden). One that a
-        tutor's hand covers while handling it moves with that hand (`_carrier`), and is
-        missed where it would be out of the image, or uncovered once the hand is still.
+        missed (`_sight`): it has been taken out of sight (hidden); one that something
+        covers is reported covered (`pom.covered`). One that a tutor's hand covers while
+        handling it moves with that hand (`_carrier`), and is missed where it would be out
+        of the image, or uncovered once the hand is still.
         """
         detected = frame.objects()
         for name, detection in detected.items():
@@ -266,7 +267,10 @@ class HeadCamera:
                 view = self._view(name, frame)
                 gone = view is None or (carrier not in handling and self._in_front(frame, *view) != "other")
             else:
-                gone = self._should_show(name, frame, list(handling.values()))
+                sight = self._sight(name, frame, list(handling.values()))
+                gone = sight == "should show"
+                if sight == "covered":
+                    self.pom.covered(name, frame.time)
             if gone:
                 self.pom.missed(name, frame.time)
         parts = frame.tutor_parts()
@@ -309,19 +313,21 @@ class HeadCamera:
         side = min(near, key=near.get, default=None)
         return side if side is not None and near[side] < CARRY_REACH else None
 
-    def _should_show(self, name: str, frame: CameraFrame, handling: list[np.ndarray]) -> bool:
-        """Whether object `name` would show in `frame` if it were where it was last seen.
+    def _sight(self, name: str, frame: CameraFrame, handling: list[np.ndarray]) -> str:
+        """Why object `name`, not detected in `frame`, is not seen, were it where it was last seen.
 
-        It would if its last known centre projects into the image and the depth image
-        shows nothing in front of it but, at most, the table (an object gone below the
-        table's edge is hidden) - unless a moving tutor hand is within `HAND_COVER` of
-        it (the tutor handles it and the hand covers it). Something else in front (a
-        hand, another object) covers it: not missed.
+        "out of view" if its last known centre does not project into the image; "handled"
+        if a moving tutor hand is within `HAND_COVER` of it (the tutor handles it and the
+        hand covers it); "covered" if the depth image shows something in front of it other
+        than the table (a hand, an arm, another object); else "should show": it has been
+        taken out of sight (an object gone below the table's edge is hidden).
         """
         view = self._view(name, frame)
-        if view is None or any(np.linalg.norm(hand - view[0]) < HAND_COVER for hand in handling):
-            return False
-        return self._in_front(frame, *view) in ("nothing", "static")
+        if view is None:
+            return "out of view"
+        if any(np.linalg.norm(hand - view[0]) < HAND_COVER for hand in handling):
+            return "handled"
+        return "covered" if self._in_front(frame, *view) == "other" else "should show"
 
     def _view(
         self, name: str, frame: CameraFrame, margin: int = 8

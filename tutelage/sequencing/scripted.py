@@ -14,8 +14,9 @@ import numpy as np
 
 from tutelage.kinematics.configuration import Configuration
 from tutelage.kinematics.tasks import Gaze, GazeKey, Inclination, Orientation, Polar, Position, Posture
-from tutelage.kinematics.tree import WORLD, cross, inverse
+from tutelage.kinematics.tree import WORLD, cross
 from tutelage.memory.pom import PersistentObjectMemory, feature_frame
+from tutelage.sequencing.lying_grasp import GRASPABLE_TILT, lies_on_its_side, lying_grasp_target, tilt_from_upright
 from tutelage.sequencing.primitive import AttractorPrimitive, Primitive, RobotContext, Status, TaskGoal
 
 UPRIGHT = np.zeros(1)
@@ -33,32 +34,33 @@ def place_grasp_target(pom: PersistentObjectMemory, obj: str, side: str, approac
     horizontal direction from the shoulder to the object, turned outwards by
     `approach_angle`; the grasp axis y is the object's axis (up or down as the hand's
     description says); the frame sits on the grasp point, `radius + palm_clearance` from
-    the object's axis.
+    the object's axis. An object lying on its side is taken from above instead
+    (`tutelage.sequencing.lying_grasp`); lifting it upright turns it in the hand.
     """
     hand = pom.robot.description.hand(side)
     description = pom.description(obj)
     if description.grasp is None:
         raise ValueError(f"object {obj!r} ({description.kind}) cannot be grasped")
     pose = pom.pose(obj)
-    up = pose[:3, 2]
     axis_point = pose[:3, :3] @ np.array([0.0, 0.0, description.grasp.height]) + pose[:3, 3]
+    offset = description.grasp.radius + hand.palm_clearance
+    name = grasp_target_frame(obj, side)
+    if lies_on_its_side(pose):
+        lying_grasp_target(pom, obj, side, axis_point, offset, name)
+        return name
     toward = axis_point - pom.pose(hand.shoulder_body)[:3, 3]
     toward[2] = 0.0
     toward /= np.linalg.norm(toward)
     turn = -approach_angle if side == "left" else approach_angle
     c, s = math.cos(turn), math.sin(turn)
     approach = np.array([c * toward[0] - s * toward[1], s * toward[0] + c * toward[1], 0.0])
-    y = hand.grasp_axis_up * up
+    y = hand.grasp_axis_up * pose[:3, 2]
     z = approach - (approach @ y) * y
     z /= np.linalg.norm(z)
     target = np.eye(4)
     target[:3, :3] = np.column_stack([cross(y, z), y, z])
-    target[:3, 3] = axis_point - z * (description.grasp.radius + hand.palm_clearance)
-    name = grasp_target_frame(obj, side)
-    local = inverse(pose) @ target
-    if pom.tree.has(name):
-        pom.tree.remove(name)
-    pom.tree.add(name, obj, local)
+    target[:3, 3] = axis_point - z * offset
+    pom.tree.put_at(name, obj, target)
     return name
 
 
@@ -84,11 +86,6 @@ class LookAt(Primitive):
 
     def tick(self, ctx: RobotContext) -> Status:
         return Status.DONE
-
-
-GRASPABLE_TILT = math.radians(20.0)
-"""[rad] an object whose axis is tilted farther than this from upright cannot be grasped: the hands take
-objects from the side, the grasp axis along the object's (one that fell over lies out of their reach)."""
 
 
 class AwaitRest(Primitive):
@@ -122,7 +119,8 @@ class AwaitRest(Primitive):
 class ReachPreGrasp(AttractorPrimitive):
     """Bring the hand to `standoff` metres in front of its grasp target on `obj`.
 
-    It fails at once, saying so, if `obj` lies tilted more than `GRASPABLE_TILT` (it fell over).
+    It fails at once, saying so, if `obj` neither stands nor lies within `GRASPABLE_TILT` (it
+    leans on something) or stands upside down.
     """
 
     def __init__(self, side: str, obj: str, standoff: float = 0.08) -> None:
@@ -132,9 +130,10 @@ class ReachPreGrasp(AttractorPrimitive):
         self.unfit: str | None = None
 
     def start(self, ctx: RobotContext) -> None:
-        tilt = math.acos(float(np.clip(ctx.pom.pose(self.obj)[2, 2], -1.0, 1.0)))
-        self.unfit = None if tilt <= GRASPABLE_TILT else (
-            f"{self.obj} lies tilted {math.degrees(tilt):.0f} deg from upright: the hand grasps upright objects only")
+        pose = ctx.pom.pose(self.obj)
+        tilt = tilt_from_upright(pose)
+        self.unfit = None if tilt <= GRASPABLE_TILT or lies_on_its_side(pose) else (
+            f"{self.obj} is tilted {math.degrees(tilt):.0f} deg from upright: the hand takes objects standing or lying only")
         if self.unfit is None:
             super().start(ctx)
 
