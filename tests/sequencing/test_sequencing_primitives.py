@@ -114,6 +114,16 @@ def test_an_object_lying_on_its_side_is_taken_from_above_and_lifted_upright(side
     assert pose[2, 3] > TABLE + 0.1
 
 
+def test_an_object_lying_out_of_the_hands_reach_from_above_fails_at_once_saying_so():
+    """Lying on the right of the table, low: the left hand cannot come at it from above."""
+    rig = KinematicRobot(ROBOT, OBJECTS, {"red": lying(*REACHABLE["green"], 0)}, dt=DT)
+    reach = ReachPreGrasp("left", "red")
+    assert rig.run(reach, max_time=1.0) is Status.FAILED
+    assert reach.failure.startswith("reach left hand to pre-grasp of red: red lies on its side out of the left "
+                                    "hand's reach: the best grasp from above it imagines falls ")
+    assert rig.ctx.time < 0.05 and not keys(reach)
+
+
 def test_a_reach_for_an_object_leaning_over_fails_at_once_saying_so():
     leaning = upright(*REACHABLE["red"])
     leaning[:3, :3] = Rotation.from_euler("x", 45, degrees=True).as_matrix()

@@ -9,7 +9,7 @@ bar across its path from above takes it with the fingers continuing the arm, not
 pointing back at the body. So the candidates are ranked by how well the fingers x
 continue the line from the shoulder to the grasp point, and the robot imagines each
 reach in its own kinematic model (the null-space IK with its joint limits, on a copy
-of its tree) until one gets there. Lifting with the object kept upright
+of its tree) until one gets there clear of the table and the other objects. Lifting with the object kept upright
 (`CarryTo`'s inclination task) then turns it in the hand.
 """
 
@@ -19,6 +19,7 @@ import math
 
 import numpy as np
 
+from tutelage.control.collision import CollisionAvoidance
 from tutelage.kinematics.configuration import Configuration
 from tutelage.kinematics.ik import Goal, NullSpaceIK
 from tutelage.kinematics.limits import standard_limits
@@ -45,6 +46,13 @@ STANDOFF = 0.08
 REACHED = (0.003, 0.03)
 """([m], [rad]) how near its target the imagined grasp frame must come: the grasp's own tolerances."""
 
+OUT_OF_REACH = 0.005
+"""[m] the best imagined reach falling this far short, the hand cannot take the object."""
+
+CLEARANCE = 0.01
+"""[m] how far the imagined arm must stay from the table and the other objects (a forearm reaching
+across the body low over the table meets it, and the real arm stops there)."""
+
 
 def tilt_from_upright(pose: np.ndarray) -> float:
     """Angle [rad] between the axis z of an object's world pose (4, 4) and world z."""
@@ -69,14 +77,14 @@ def candidate_axes(up: np.ndarray, turns: int = 5) -> list[tuple[np.ndarray, np.
 
 
 def lying_grasp_target(pom: PersistentObjectMemory, obj: str, side: str, axis_point: np.ndarray, offset: float,
-                       name: str) -> np.ndarray:
-    """The world pose (4, 4) of `side`'s grasp frame taking the lying `obj` at `axis_point` (3,).
+                       name: str) -> float:
+    """Put tree frame `name` (a child of `obj`) where `side`'s grasp frame takes the lying `obj`
+    at `axis_point` (3,); returns how far [m] the imagined reach for it falls short (`imagined_miss`).
 
     The grasp frame sits `offset` [m] from the axis point against its palm normal. The
     candidates of `candidate_axes` are tried best-ranked first (fingers along the line
     from the shoulder to the axis point) in an imagined reach; the first that gets
-    there wins, else the one that came nearest. `name` is the tree frame the target is
-    put in while it is imagined (a child of `obj`); it is left at the winner.
+    there wins, else the one that came nearest.
     """
     shoulder = pom.pose(pom.robot.description.hand(side).shoulder_body)[:3, 3]
     arm = (axis_point - shoulder) / np.linalg.norm(axis_point - shoulder)
@@ -90,27 +98,31 @@ def lying_grasp_target(pom: PersistentObjectMemory, obj: str, side: str, axis_po
     best, nearest = poses[0], math.inf
     for pose in poses:
         pom.tree.put_at(name, obj, pose)
-        miss = imagined_miss(pom, side, name)
+        miss = imagined_miss(pom, side, obj, name)
         if miss < nearest:
             best, nearest = pose, miss
         if miss <= 0.0:
             break
     pom.tree.put_at(name, obj, best)
-    return best
+    return nearest
 
 
-def imagined_miss(pom: PersistentObjectMemory, side: str, target: str) -> float:
-    """How far [m] `side`'s grasp frame stays outside `REACHED` of tree frame `target` in an imagined reach.
+def imagined_miss(pom: PersistentObjectMemory, side: str, obj: str, target: str) -> float:
+    """How far [m] an imagined reach of `side`'s hand for `obj` falls short of tree frame `target`.
 
     The robot imagines the reach as `ReachPreGrasp` and `Grasp` make it: to `STANDOFF`
     behind the target along its palm normal, then onto it, each for up to
     `IMAGINED_PERIODS` steps of the null-space IK with the joint limits and the joint
-    speed limit, on a copy of the memory's tree from the sensed joint angles. The
-    orientation error counts at a lever of 0.1 m per radian; 0 if both got there.
+    speed limit, on a copy of the memory's tree from the sensed joint angles. Each leg
+    adds how far the grasp frame stays outside `REACHED` (the orientation at a lever of
+    0.1 m per radian) and how far the arm comes within `CLEARANCE` of the table or
+    another object; 0 if both legs got there clear.
     """
     robot = pom.robot.description
     configuration = Configuration.mirroring(pom.tree)
     ik = NullSpaceIK(0.01, standard_limits(configuration.tree.robot, robot.max_joint_speed))
+    collision = CollisionAvoidance(pom, activation=CLEARANCE)
+    collision.ignore(f"{side}_hand", obj)
     grasp = robot.hand(side).grasp_frame
     position, orientation = Position(grasp, relative_to=target), Orientation(grasp, relative_to=target)
     miss = 0.0
@@ -121,5 +133,6 @@ def imagined_miss(pom: PersistentObjectMemory, side: str, target: str) -> float:
             off, turned = report.errors[position.key], report.errors[orientation.key]
             if off <= REACHED[0] and turned <= REACHED[1]:
                 break
-        miss += max(0.0, off - REACHED[0]) + 0.1 * max(0.0, turned - REACHED[1])
+        nearest = min((p.distance for p in collision.proximities(configuration.tree)), default=CLEARANCE)
+        miss += max(0.0, off - REACHED[0]) + 0.1 * max(0.0, turned - REACHED[1]) + CLEARANCE - nearest
     return miss

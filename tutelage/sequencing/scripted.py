@@ -16,7 +16,13 @@ from tutelage.kinematics.configuration import Configuration
 from tutelage.kinematics.tasks import Gaze, GazeKey, Inclination, Orientation, Polar, Position, Posture
 from tutelage.kinematics.tree import WORLD, cross
 from tutelage.memory.pom import PersistentObjectMemory, feature_frame
-from tutelage.sequencing.lying_grasp import GRASPABLE_TILT, lies_on_its_side, lying_grasp_target, tilt_from_upright
+from tutelage.sequencing.lying_grasp import (
+    GRASPABLE_TILT,
+    OUT_OF_REACH,
+    lies_on_its_side,
+    lying_grasp_target,
+    tilt_from_upright,
+)
 from tutelage.sequencing.primitive import AttractorPrimitive, Primitive, RobotContext, Status, TaskGoal
 
 UPRIGHT = np.zeros(1)
@@ -27,15 +33,17 @@ def grasp_target_frame(obj: str, side: str) -> str:
     return f"{obj}.grasp.{side}"
 
 
-def place_grasp_target(pom: PersistentObjectMemory, obj: str, side: str, approach_angle: float = math.radians(75)) -> str:
-    """Put the grasp target of `side` on `obj` into the tree (a child of the object); returns its name.
+def place_grasp_target(pom: PersistentObjectMemory, obj: str, side: str, approach_angle: float = math.radians(75)) -> float:
+    """Put the grasp target of `side` on `obj` into the tree, as `grasp_target_frame(obj, side)` (a
+    child of the object); returns how far [m] the best reach the robot imagines for it falls short.
 
     The hand comes from its own side: the approach direction (the palm normal z) is the
     horizontal direction from the shoulder to the object, turned outwards by
     `approach_angle`; the grasp axis y is the object's axis (up or down as the hand's
     description says); the frame sits on the grasp point, `radius + palm_clearance` from
-    the object's axis. An object lying on its side is taken from above instead
-    (`tutelage.sequencing.lying_grasp`); lifting it upright turns it in the hand.
+    the object's axis. An object lying on its side is taken from above instead, of the
+    grasps the robot imagines the one that gets there (`tutelage.sequencing.lying_grasp`);
+    lifting it upright turns it in the hand. A standing object's reach is not imagined: 0.
     """
     hand = pom.robot.description.hand(side)
     description = pom.description(obj)
@@ -46,8 +54,7 @@ def place_grasp_target(pom: PersistentObjectMemory, obj: str, side: str, approac
     offset = description.grasp.radius + hand.palm_clearance
     name = grasp_target_frame(obj, side)
     if lies_on_its_side(pose):
-        lying_grasp_target(pom, obj, side, axis_point, offset, name)
-        return name
+        return lying_grasp_target(pom, obj, side, axis_point, offset, name)
     toward = axis_point - pom.pose(hand.shoulder_body)[:3, 3]
     toward[2] = 0.0
     toward /= np.linalg.norm(toward)
@@ -61,7 +68,7 @@ def place_grasp_target(pom: PersistentObjectMemory, obj: str, side: str, approac
     target[:3, :3] = np.column_stack([cross(y, z), y, z])
     target[:3, 3] = axis_point - z * offset
     pom.tree.put_at(name, obj, target)
-    return name
+    return 0.0
 
 
 def _hand_goals(ctx: RobotContext, side: str, target_frame: str, offset: np.ndarray, tolerance: float) -> list[TaskGoal]:
@@ -120,7 +127,8 @@ class ReachPreGrasp(AttractorPrimitive):
     """Bring the hand to `standoff` metres in front of its grasp target on `obj`.
 
     It fails at once, saying so, if `obj` neither stands nor lies within `GRASPABLE_TILT` (it
-    leans on something) or stands upside down.
+    leans on something, or stands upside down), or lies where the best reach the robot
+    imagines falls `OUT_OF_REACH` short.
     """
 
     def __init__(self, side: str, obj: str, standoff: float = 0.08) -> None:
@@ -132,8 +140,13 @@ class ReachPreGrasp(AttractorPrimitive):
     def start(self, ctx: RobotContext) -> None:
         pose = ctx.pom.pose(self.obj)
         tilt = tilt_from_upright(pose)
-        self.unfit = None if tilt <= GRASPABLE_TILT or lies_on_its_side(pose) else (
-            f"{self.obj} is tilted {math.degrees(tilt):.0f} deg from upright: the hand takes objects standing or lying only")
+        self.unfit = None
+        if tilt > GRASPABLE_TILT and not lies_on_its_side(pose):
+            self.unfit = f"{self.obj} is tilted {math.degrees(tilt):.0f} deg from upright: " \
+                         "the hand takes objects standing or lying only"
+        elif (shortfall := place_grasp_target(ctx.pom, self.obj, self.side)) > OUT_OF_REACH:
+            self.unfit = f"{self.obj} lies on its side out of the {self.side} hand's reach: the best grasp from above " \
+                         f"it imagines falls {100 * shortfall:.1f} cm short (of its target, or of clearing what is near)"
         if self.unfit is None:
             super().start(ctx)
 
@@ -141,7 +154,7 @@ class ReachPreGrasp(AttractorPrimitive):
         return self.fail(ctx, self.unfit) if self.unfit is not None else super().tick(ctx)
 
     def plan(self, ctx: RobotContext) -> list[list[TaskGoal]]:
-        target = place_grasp_target(ctx.pom, self.obj, self.side)
+        target = grasp_target_frame(self.obj, self.side)  # placed as it started
         return [_hand_goals(ctx, self.side, target, np.array([0.0, 0.0, -self.standoff]), tolerance=0.01)]
 
 
