@@ -9,8 +9,8 @@ bar across its path from above takes it with the fingers continuing the arm, not
 pointing back at the body. So the candidates are ranked by how well the fingers x
 continue the line from the shoulder to the grasp point, and the robot imagines each
 reach in its own kinematic model (the null-space IK with its joint limits, on a copy
-of its tree) until one gets there clear of the table and the other objects. Lifting with the object kept upright
-(`CarryTo`'s inclination task) then turns it in the hand.
+of its tree) until one gets there clear of the table and the other objects. Lifting
+with the object kept upright (`CarryTo`'s inclination task) then turns it in the hand.
 """
 
 from __future__ import annotations
@@ -34,7 +34,7 @@ take it. One leaning in between (on another object) is out of the hands' reach."
 PALM_FROM_DOWN = math.radians(25.0)
 """[rad] how far from straight down the palm of a hand taking a lying object may face. The hand is a
 flat plate reaching 8 cm either side of its grasp frame: turned by this much its low end dips
-3.4 cm, while the grasp frame sits 5 cm above the table over a cylinder of 2.6 cm radius; at 40
+3.4 cm, while the grasp frame sits 5.8 cm above the table over a cylinder of 2.7 cm radius; at 40
 degrees the fingertips struck the table and pushed the cylinder away."""
 
 IMAGINED_PERIODS = 200

@@ -145,8 +145,9 @@ class ReachPreGrasp(AttractorPrimitive):
             self.unfit = f"{self.obj} is tilted {math.degrees(tilt):.0f} deg from upright: " \
                          "the hand takes objects standing or lying only"
         elif (shortfall := place_grasp_target(ctx.pom, self.obj, self.side)) > OUT_OF_REACH:
-            self.unfit = f"{self.obj} lies on its side out of the {self.side} hand's reach: the best grasp from above " \
-                         f"it imagines falls {100 * shortfall:.1f} cm short (of its target, or of clearing what is near)"
+            self.unfit = f"{self.obj} lies on its side out of the {self.side} hand's reach: the best grasp " \
+                         f"from above it imagines falls {100 * shortfall:.1f} cm short (of its target, " \
+                         "or of clearing what is near)"
         if self.unfit is None:
             super().start(ctx)
 
