@@ -95,10 +95,12 @@ def lying_grasp_target(pom: PersistentObjectMemory, obj: str, side: str, axis_po
         pose[:3, 3] = axis_point - offset * z
         poses.append(pose)
     poses.sort(key=lambda pose: -float(pose[:3, 0] @ arm))
+    collision = CollisionAvoidance(pom, activation=CLEARANCE)
+    collision.ignore(f"{side}_hand", obj)
     best, nearest = poses[0], math.inf
     for pose in poses:
         pom.tree.put_at(name, obj, pose)
-        miss = imagined_miss(pom, side, obj, name)
+        miss = imagined_miss(pom, side, name, collision)
         if miss < nearest:
             best, nearest = pose, miss
         if miss <= 0.0:
@@ -107,8 +109,8 @@ def lying_grasp_target(pom: PersistentObjectMemory, obj: str, side: str, axis_po
     return nearest
 
 
-def imagined_miss(pom: PersistentObjectMemory, side: str, obj: str, target: str) -> float:
-    """How far [m] an imagined reach of `side`'s hand for `obj` falls short of tree frame `target`.
+def imagined_miss(pom: PersistentObjectMemory, side: str, target: str, collision: CollisionAvoidance) -> float:
+    """How far [m] an imagined reach of `side`'s hand falls short of tree frame `target`.
 
     The robot imagines the reach as `ReachPreGrasp` and `Grasp` make it: to `STANDOFF`
     behind the target along its palm normal, then onto it, each for up to
@@ -116,13 +118,12 @@ def imagined_miss(pom: PersistentObjectMemory, side: str, obj: str, target: str)
     speed limit, on a copy of the memory's tree from the sensed joint angles. Each leg
     adds how far the grasp frame stays outside `REACHED` (the orientation at a lever of
     0.1 m per radian) and how far the arm comes within `CLEARANCE` of the table or
-    another object; 0 if both legs got there clear.
+    another object, as `collision` (activation `CLEARANCE`, the hand's pair with the
+    object it takes ignored) measures it; 0 if both legs got there clear.
     """
     robot = pom.robot.description
     configuration = Configuration.mirroring(pom.tree)
     ik = NullSpaceIK(0.01, standard_limits(configuration.tree.robot, robot.max_joint_speed))
-    collision = CollisionAvoidance(pom, activation=CLEARANCE)
-    collision.ignore(f"{side}_hand", obj)
     grasp = robot.hand(side).grasp_frame
     position, orientation = Position(grasp, relative_to=target), Orientation(grasp, relative_to=target)
     miss = 0.0
