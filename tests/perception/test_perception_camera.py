@@ -288,6 +288,28 @@ def test_a_known_object_something_stands_in_front_of_is_covered_not_missed():
     assert rig.pom.is_covered("red") and rig.pom.unseen_for("red") == 0.0
 
 
+@pytest.mark.parametrize(("over", "sight"), [(True, "covered"), (False, "should show")])
+def test_an_object_whose_top_face_something_hangs_over_is_covered_not_missed(over, sight):
+    """What the robot carries, lowered over the object to stack on, may leave too little of it
+    to fit, though its centre shows: were it not detected, it is unseen for a known reason.
+    Without it, the same object taken away should show: it is missed."""
+    red = box("red", (0.065, 0.065, 0.05), rgba=RED)
+    lid = box("lid", (0.1, 0.1, 0.01), rgba=BLUE)
+    scene = SceneDescription(
+        Table(), {"red": red, "lid": lid}, {"red": Placement(0.45, -0.14), "lid": Placement(0.6, -0.3)}, 0
+    )
+    rig = Rig(scene, known={"red": red})
+    assert "red" in rig.camera.capture().objects()
+    red_at = rig.world.object_pose("red").position
+    if over:  # 1.5 cm over red's top, over most of it from the far side (from the robot), not over its centre
+        rig.move_object("lid", red_at + [0.035, 0.0, 0.05 + 0.015])
+    else:  # red taken away; the lid nowhere near
+        rig.move_object("red", [0.5, 0.2, 0.3])
+    frame = rig.camera.capture()
+    assert rig.camera._in_front(frame, *rig.camera._view("red", frame)) != "other", "its centre shows"
+    assert rig.camera._sight("red", frame, handling=[]) == sight
+
+
 def test_no_detection_of_known_objects_that_are_not_in_the_scene():
     scene = stacking_scene(2)
     distractors = [

@@ -108,3 +108,18 @@ def test_a_still_stretched_arm_points_unless_its_hand_holds_something(holding):
         saliency.update(now)
     pointed = {name for _, name, cue in saliency.cues if cue == "pointed at"}
     assert pointed == (set() if holding else {"green"})
+
+
+@pytest.mark.parametrize(("saliency", "drawn"), [(0.6, True), (0.2, False)])
+def test_a_salient_object_out_of_view_is_looked_back_for_though_unseen_for_long(saliency, drawn):
+    """Looking up at the tutor for long, the robot stops seeing the objects on the table; a
+    salient one is looked back for where the memory holds it (one unseen in view draws nothing:
+    `test_only_confident_objects_count_and_nothing_salient_means_default`)."""
+    pom, attention = _attention({"red": (0.45, 0.15)}, {"red": saliency}, now=0.0)
+    q = pom.tree.q.copy()
+    q[pom.robot.joint_names.index(builtin_humanoid().head.tilt_joint)] = -0.3  # looking up at a tutor's head
+    pom.set_joint_positions(q, 9.0)  # red unseen for 9 s: confidence about 0.05
+    assert attention.off_centre(_centre(pom, "red")[None])[0] > 1.0, "red is out of view"
+    gaze = attention.update()
+    assert (attention.target == "red") == drawn
+    np.testing.assert_allclose(gaze, _centre(pom, "red") if drawn else GazeSettings().default)

@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 
 from tutelage.architecture.session import table_element
+from tutelage.description.objects import box
 from tutelage.description.robot import builtin_humanoid
 from tutelage.learning import synthetic
 from tutelage.learning.demonstration import Demonstration, ObjectTrack
@@ -110,6 +111,13 @@ def test_a_demonstration_that_ends_where_it_began_counts_only_if_it_turned_the_o
             demonstration_from_memory(memory, pom, 1.0, 5.98, "red", "d")
 
 
+def test_a_shake_is_no_demonstration_though_the_seen_yaw_of_the_object_beside_wobbles():
+    """Green 30 cm away, seen turned by 15 deg, would swing a red that stood still 8 cm about it."""
+    pom, memory = _carry(back=True, green_yaw=np.radians(15.0))
+    with pytest.raises(NotADemonstration, match=r"red ended 0\.[0-9] cm from where it began"):
+        demonstration_from_memory(memory, pom, 1.0, 5.98, "red", "d")
+
+
 def test_a_shake_whose_lift_the_sensors_missed_is_no_demonstration():
     pom, memory = _carry(back=True, lost=(0.95, 1.6))  # the marker is lost as the shake lifts red 7 cm
     with pytest.raises(NotADemonstration, match=r"red ended [0-2]\.[0-9] cm from where it began"):
@@ -129,15 +137,21 @@ def test_an_object_knocked_over_lies_on_the_table_it_is_not_in_the_air():
 
 
 def _carry(steep: bool = False, back: bool = False, turn: float = 0.0,
-           lost: tuple[float, float] = (np.inf, np.inf)) -> tuple[PersistentObjectMemory, ShortTermMemory]:
+           lost: tuple[float, float] = (np.inf, np.inf), green_yaw: float = 0.0,
+           ) -> tuple[PersistentObjectMemory, ShortTermMemory]:
     """1 s standing on the table, then red goes up and over onto green in 2 s (or out and back in 4 s), 1 s still.
 
     `steep`: it leaves the table steeply, 4.6 cm up after 0.1 s (as a hand's correlation
     with it rises only then). With `back` it ends where it stood, turned by `turn` [rad]
-    about x halfway. Red's marker is lost from `lost[0]` to `lost[1]` [s].
+    about x halfway. Red's marker is lost from `lost[0]` to `lost[1]` [s]. Green, still,
+    is seen turned about z by up to `green_yaw` [rad] as time goes on (a camera's wobbling yaw);
+    then it is a box, whose yaw the memory keeps (a cylinder's spin it drops).
     """
     table = Table()
-    pom = PersistentObjectMemory(ROBOT, known_objects=stacking_scene(0).objects, static=[table_element(table)])
+    objects = dict(stacking_scene(0).objects)
+    if green_yaw:
+        objects["green"] = box("green", (0.07, 0.07, 0.1), rgba=(0.1, 0.7, 0.2, 1.0))
+    pom = PersistentObjectMemory(ROBOT, known_objects=objects, static=[table_element(table)])
     memory = ShortTermMemory()
     start, stop = np.array([0.45, 0.2, 0.0]), np.array([0.45, -0.10, 0.10])
     duration = 4.0 if back else 2.0
@@ -156,7 +170,10 @@ def _carry(steep: bool = False, back: bool = False, turn: float = 0.0,
             pom.missed("red", t)
         else:
             pom.observe("red", pose, t)
-        pom.observe("green", pose_at(0.45, -0.10, table.height), t)
+        green = pose_at(0.45, -0.10, table.height)
+        yaw = green_yaw * t / 6.0
+        green[:2, :2] = [[np.cos(yaw), -np.sin(yaw)], [np.sin(yaw), np.cos(yaw)]]
+        pom.observe("green", green, t)
         pom.bind({"L1": "red", "L2": "green"})
         memory.record(pom)
     return pom, memory

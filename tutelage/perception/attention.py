@@ -9,8 +9,9 @@ hand draws the eye, and the robot must see it to read the gesture) or with the t
 sensor has reported them (a lost hand is looked for where the tutor model holds it:
 demonstrations and postures both come from the hands), and the tutor's
 head with its own weight, raised strongly while the robot waits for the tutor's
-answer, so the robot then looks at the tutor. When nothing is salient
-the robot looks in a default direction (the middle of the table); when it waits for
+answer, so the robot then looks at the tutor. Salient objects the robot has looked away
+from for long (their confidence is low) are looked back for while they are out of view.
+When nothing is salient the robot looks in a default direction (the middle of the table); when it waits for
 the tutor before it has ever seen the tutor, it looks where a tutor would stand.
 """
 
@@ -33,6 +34,10 @@ class GazeSettings:
         confidence: c_s, the confidence an object needs to attract the gaze.
         border_gain: how much the weight rises at the border of the field of view.
         border_start: fraction of the half field of view where the rise starts.
+        look_back_saliency: an object whose confidence is below `confidence` still draws the
+            gaze where the memory holds it when it is out of the camera's view and at least this
+            salient: the robot looks back for what it found important after it looked away
+            (at the tutor, waiting for an answer). One in view that it does not see draws nothing.
         hand_saliency: a tutor hand's saliency at `hand_speed` or faster (less when slower),
             or when no sensor has reported it for `lost_hand_after` + `lost_hand_ramp`
             seconds (rising from 0 at `lost_hand_after`).
@@ -51,6 +56,7 @@ class GazeSettings:
     hand_speed: float = 0.3
     lost_hand_after: float = 1.0
     lost_hand_ramp: float = 1.0
+    look_back_saliency: float = 0.3
     head_saliency: float = 0.15
     head_weight: float = 0.0
     waiting_head_weight: float = 400.0
@@ -95,14 +101,19 @@ class Attention:
 
     def border_weights(self, points: np.ndarray) -> np.ndarray:
         """`border_weight` of world points, shape (n, 3) -> (n,)."""
+        rise = (self.off_centre(points) - self.settings.border_start) / (1.0 - self.settings.border_start)
+        return 1.0 + self.settings.border_gain * np.clip(rise, 0.0, 1.0)
+
+    def off_centre(self, points: np.ndarray) -> np.ndarray:
+        """How far world points (n, 3) are off the view's centre, (n,): the larger of their horizontal
+        and vertical angles from the optical axis over the half field of view (beyond 1: out of
+        view; behind the camera: inf)."""
         camera = self.pom.pose(self.camera_frame)
         local = (points - camera[:3, 3]) @ camera[:3, :3]
         depth = np.maximum(local[:, 2], 1e-6)
-        angles = np.abs(np.arctan2(local[:, :2], depth[:, None])) / self.half_fov
-        rise = (angles.max(axis=1) - self.settings.border_start) / (1.0 - self.settings.border_start)
-        weights = 1.0 + self.settings.border_gain * np.clip(rise, 0.0, 1.0)
-        weights[local[:, 2] <= 1e-6] = 1.0 + self.settings.border_gain  # behind the camera: as far out as it gets
-        return weights
+        angles = (np.abs(np.arctan2(local[:, :2], depth[:, None])) / self.half_fov).max(axis=1)
+        angles[local[:, 2] <= 1e-6] = np.inf
+        return angles
 
     def _lost(self, side: str) -> float:
         """0 while the tutor's hand on `side` is reported (or was never), rising to 1 as it stays unreported."""
@@ -119,11 +130,24 @@ class Attention:
             self.gaze_point, self.target = np.array(settings.tutor_default, dtype=float), "tutor (expected)"
             return self.gaze_point
         points, weights, names = [], [], []  # the points' weights before the border weight
+        remembered = []  # salient objects no sensor has reported for long: looked back for if out of view
         for name, value in self.saliency.values.items():
-            if self.pom.confidence(name) > settings.confidence and value > 0.0:
-                points.append(self.pom.pose(name)[:3, 3] + [0.0, 0.0, 0.5 * self.pom.description(name).height])
+            if value <= 0.0:
+                continue
+            centre = self.pom.pose(name)[:3, 3] + [0.0, 0.0, 0.5 * self.pom.description(name).height]
+            if self.pom.confidence(name) > settings.confidence:
+                points.append(centre)
                 weights.append(value)
                 names.append(name)
+            elif value >= settings.look_back_saliency:
+                remembered.append((name, centre, value))
+        if remembered:
+            out_of_view = self.off_centre(np.array([centre for _, centre, _ in remembered])) > 1.0
+            for (name, centre, value), out in zip(remembered, out_of_view):
+                if out:
+                    points.append(centre)
+                    weights.append(value)
+                    names.append(name)
         if self.pom.tutor is not None:
             for side in ("left", "right"):
                 activity = max(min(1.0, self.saliency.hand_speed(side) / settings.hand_speed), self._lost(side))

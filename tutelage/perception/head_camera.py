@@ -50,6 +50,11 @@ HANDLING_WINDOW = 0.5
 """A tutor hand that moved over HANDLING_SPAN [m] within HANDLING_WINDOW [s] is handling what it is near."""
 IN_FRONT = 0.05
 """Depth differences [m] smaller than this are the same surface."""
+TOP_IN_FRONT = 0.015
+"""[m] something this much nearer than a point of an object's top face hides it (the top face's
+depth is known to the pose's few millimetres, unlike the depth of what shows in front of a centre)."""
+UPRIGHT = math.cos(math.radians(30.0))
+"""An object whose axis is within 30 deg of the vertical stands upright: the camera above sees all its top face."""
 
 
 @dataclass(frozen=True)
@@ -319,15 +324,37 @@ class HeadCamera:
         "out of view" if its last known centre does not project into the image; "handled"
         if a moving tutor hand is within `HAND_COVER` of it (the tutor handles it and the
         hand covers it); "covered" if the depth image shows something in front of it other
-        than the table (a hand, an arm, another object); else "should show": it has been
-        taken out of sight (an object gone below the table's edge is hidden).
+        than the table (a hand, an arm, another object), or in front of part of its top face
+        (what the robot carries, lowered over it, leaves too little of it to fit); else
+        "should show": it has been taken out of sight (an object gone below the table's edge
+        is hidden).
         """
         view = self._view(name, frame)
         if view is None:
             return "out of view"
         if any(np.linalg.norm(hand - view[0]) < HAND_COVER for hand in handling):
             return "handled"
-        return "covered" if self._in_front(frame, *view) == "other" else "should show"
+        covered = self._in_front(frame, *view) == "other" or self._top_hidden(name, frame)
+        return "covered" if covered else "should show"
+
+    def _top_hidden(self, name: str, frame: CameraFrame) -> bool:
+        """Whether the depth image shows something nearer than `TOP_IN_FRONT` in front of a
+        point of object `name`'s top face, where the POM has it: its centre, and its corners
+        halfway in to it. Only for an upright object: a tilted one may hide its own top face."""
+        pose = self.pom.pose(name)
+        if pose[2, 2] < UPRIGHT:
+            return False
+        corners = self.pom.description(name).proxy.corners()
+        top = corners[corners[:, 2] > corners[:, 2].max() - 1e-9]
+        centre = top.mean(axis=0)
+        points = np.vstack([centre, 0.5 * (top + centre)])
+        local = inverse_transform_points(frame.camera_pose, transform_points(pose, points))
+        local = local[local[:, 2] > 0.1]
+        pixels = np.round(self.intrinsics.project(local)).astype(int)
+        inside = (pixels[:, 0] >= 0) & (pixels[:, 0] < self.intrinsics.width) & \
+                 (pixels[:, 1] >= 0) & (pixels[:, 1] < self.intrinsics.height)
+        seen = frame.depth[pixels[inside, 1], pixels[inside, 0]]
+        return bool(np.any(seen < local[inside, 2] - TOP_IN_FRONT))
 
     def _view(
         self, name: str, frame: CameraFrame, margin: int = 8

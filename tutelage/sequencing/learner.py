@@ -47,7 +47,8 @@ CLEAR_LEAD = 1.15
 """The best space is clearly ahead when its score is this many times that of every space outside its
 mirror pair (and the spaces that tie with either: the same relation up to a constant offset)."""
 MIN_DISPLACEMENT = 0.05
-"""[m] a demonstration moves L1 at least this far relative to L2 (a shake ends where it began)..."""
+"""[m] a demonstration moves L1 at least this far relative to L2, along the world's axes (a shake
+ends where it began)..."""
 MIN_TURN = np.radians(45.0)
 """[rad] ...or turns it at least this far on the way (a pour may put the bottle back where it stood)."""
 AGREEMENT_SPREAD = 0.01
@@ -110,7 +111,9 @@ def demonstration_from_memory(
         features = {f: description.feature_point(f) for f in FEATURE_POINTS}
         tracks.append(ObjectTrack(positions, rotations, features))
     demonstration = Demonstration(window.times, tracks[0], tracks[1], label)
-    relation = np.einsum("nji,nj->ni", tracks[1].rotations, tracks[0].positions - tracks[1].positions)
+    # World axes, not L2's: a seen L2's rotation may wobble by degrees (a camera's box yaw), which
+    # would swing a still L1 some centimetres about it.
+    relation = tracks[0].positions - tracks[1].positions
     moved_by = float(np.linalg.norm(relation[-1] - relation[0]))
     up = np.einsum("nji,nj->ni", tracks[1].rotations, tracks[0].rotations[:, :, 2])  # L1's axis in L2's frame
     turned = float(np.arccos(np.clip(up @ up[0], -1.0, 1.0)).max())
