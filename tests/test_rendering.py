@@ -30,3 +30,29 @@ def test_importing_mujoco_through_tutelage_picks_egl_before_mujoco_loads():
 def test_a_back_end_the_user_chose_is_kept():
     out = _run("import os; os.environ['MUJOCO_GL'] = 'osmesa'; import tutelage.rendering; print(os.environ['MUJOCO_GL'])")
     assert out == "osmesa"
+
+
+def test_one_rgbd_render_gives_the_colour_and_depth_of_mujocos_two_renders():
+    """`RgbdRenderer` reads both buffers of one render; `mujoco.Renderer` renders once per buffer."""
+    import numpy as np
+
+    from tutelage.description.robot import builtin_humanoid
+    from tutelage.rendering import RgbdRenderer, mujoco
+    from tutelage.scenarios.scene import stacking_scene
+    from tutelage.scenarios.world import World
+
+    world = World(builtin_humanoid(), stacking_scene(0))
+    for _ in range(10):
+        world.step()
+    camera = builtin_humanoid().head.camera
+    rgb, depth = RgbdRenderer(world.model, 320, 240).render(world.data, camera)
+    reference = mujoco.Renderer(world.model, 240, 320)
+    reference.update_scene(world.data, camera=camera)
+    for flag in (mujoco.mjtRndFlag.mjRND_SHADOW, mujoco.mjtRndFlag.mjRND_REFLECTION):
+        reference.scene.flags[flag] = 0
+    np.testing.assert_array_equal(rgb, reference.render())
+    reference.enable_depth_rendering()
+    reference.update_scene(world.data, camera=camera)
+    np.testing.assert_array_equal(depth, reference.render())
+    assert rgb.shape == (240, 320, 3) and rgb.dtype == np.uint8 and depth.dtype == np.float32
+    assert 0.3 < float(np.median(depth)) < 3.0, "metres along the camera axis"

@@ -20,7 +20,7 @@ import numpy as np
 from tutelage.description.objects import ObjectDescription
 from tutelage.description.robot import HandDescription, RobotDescription
 from tutelage.description.tutor import TutorDescription
-from tutelage.rendering import mujoco
+from tutelage.rendering import RgbdRenderer, mujoco
 from tutelage.scenarios.scene import GRAIN_MASS, GRAIN_RADIUS, SceneDescription
 
 _GEOM_TYPES = {
@@ -134,7 +134,7 @@ class World:
         self._held: dict[str, str | None] = {side: None for side in robot.hands}
         if tutor is not None:
             self._held.update({_tutor_key(side): None for side in tutor.arms})
-        self._renderers: dict[tuple[int, int], mujoco.Renderer] = {}
+        self._renderers: dict[tuple[int, int], RgbdRenderer] = {}
         self.sensors_dark_until = -math.inf
         """[s] until when the object sensors (tracker, camera) report nothing: a blackout (`faults.Blackout`)."""
         self._set_posture(self.robot_servos, robot.rest_vector(self.joint_names))
@@ -334,21 +334,12 @@ class World:
     def render(self, camera: str, width: int = 320, height: int = 240) -> tuple[np.ndarray, np.ndarray]:
         """Render a camera of the world: colour (height, width, 3) uint8 and depth (height, width) [m].
 
-        Depth is the distance along the camera axis. Shadows and reflections are off
-        (they cost most of the software renderer's time and do not help perception).
+        Depth is the distance along the camera axis; both come from one render (`RgbdRenderer`).
         """
         renderer = self._renderers.get((width, height))
         if renderer is None:
-            renderer = self._renderers[(width, height)] = mujoco.Renderer(self.model, height, width)
-        renderer.update_scene(self.data, camera=camera)
-        renderer.scene.flags[mujoco.mjtRndFlag.mjRND_SHADOW] = 0
-        renderer.scene.flags[mujoco.mjtRndFlag.mjRND_REFLECTION] = 0
-        rgb = renderer.render().copy()
-        renderer.enable_depth_rendering()
-        renderer.update_scene(self.data, camera=camera)
-        depth = renderer.render().copy()
-        renderer.disable_depth_rendering()
-        return rgb, depth
+            renderer = self._renderers[(width, height)] = RgbdRenderer(self.model, width, height)
+        return renderer.render(self.data, camera)
 
     def held_object(self, side: str) -> str | None:
         """The object the robot's hand on `side` holds, or None."""
