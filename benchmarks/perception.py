@@ -6,7 +6,7 @@ camera renders, segments, fits and reports each frame. Prints the position error
 the detections against the simulator's ground truth, and the medians:
 
     camera_frame_ms: X      render + detection
-    camera_render_ms: ...   MuJoCo's RGB-D render alone
+    camera_render_ms: ...   MuJoCo's RGB-D render alone (beside it, mujoco.Renderer's two renders)
     camera_detect_ms: ...   segmentation, back-projection, fits, tutor parts, POM report
     tracker_frame_ms: Y     MotionTracker.sense() with a reading due
 
@@ -37,6 +37,7 @@ from tutelage.perception.head_camera import HeadCamera  # noqa: E402
 from tutelage.perception.motion_tracker import MotionTracker  # noqa: E402
 from tutelage.perception.proprioception import JointEncoders  # noqa: E402
 from tutelage.scenarios.scene import BLUE, GREEN, RED, YELLOW, Region, SceneDescription, place, stacking_scene  # noqa: E402
+from tutelage.rendering import mujoco  # noqa: E402
 from tutelage.scenarios.world import World  # noqa: E402
 
 
@@ -53,6 +54,20 @@ def catalogue_scene(seed: int) -> SceneDescription:
         bottle(),
     ]
     return place(objects, {o.name: Region((0.30, 0.62), (-0.35, 0.35)) for o in objects}, seed, min_gap=0.01)
+
+
+def two_renders(renderer: mujoco.Renderer, world: World, camera: str) -> tuple[np.ndarray, np.ndarray]:
+    """The same images as `World.render`, the way mujoco.Renderer makes them: one render for the
+    colour, another for the depth (the peer of `RgbdRenderer`, measured beside it)."""
+    renderer.update_scene(world.data, camera=camera)
+    for flag in (mujoco.mjtRndFlag.mjRND_SHADOW, mujoco.mjtRndFlag.mjRND_REFLECTION):
+        renderer.scene.flags[flag] = 0
+    rgb = renderer.render().copy()
+    renderer.enable_depth_rendering()
+    renderer.update_scene(world.data, camera=camera)
+    depth = renderer.render().copy()
+    renderer.disable_depth_rendering()
+    return rgb, depth
 
 
 def main() -> None:
@@ -73,9 +88,10 @@ def main() -> None:
     camera = HeadCamera(world, pom)
     tracker = MotionTracker(world, PersistentObjectMemory(robot, known_objects=scene.objects))
     pan = world.joint_names.index(robot.head.pan_joint)
+    peer = mujoco.Renderer(world.model, camera.intrinsics.height, camera.intrinsics.width)
     targets = world.joint_positions()
 
-    render_ms, detect_ms, tracker_ms, found, errors = [], [], [], [], []
+    render_ms, detect_ms, tracker_ms, found, errors, two_renders_ms = [], [], [], [], [], []
     for frame in range(args.frames + 1):  # the first frame warms the renderer up and is not counted
         targets[pan] = 0.3 * math.sin(2.0 * math.pi * frame / 50.0)
         for _ in range(10):  # 0.1 s at 100 Hz between camera frames
@@ -84,6 +100,9 @@ def main() -> None:
             started = time.perf_counter()
             tracker.sense()
             tracker_ms.append(1e3 * (time.perf_counter() - started))
+        started = time.perf_counter()
+        two_renders(peer, world, camera.camera)
+        two_renders_ms.append(1e3 * (time.perf_counter() - started))
         started = time.perf_counter()
         rgb, depth = camera.render()
         rendered = time.perf_counter()
@@ -107,7 +126,8 @@ def main() -> None:
     median, worst = 100 * statistics.median(errors), 100 * max(errors)
     print(f"position error against ground truth: median {median:.2f} cm, max {worst:.2f} cm")
     print(f"camera_frame_ms: {statistics.median(total):.1f}")
-    print(f"camera_render_ms: {statistics.median(render_ms):.1f}")
+    print(f"camera_render_ms: {statistics.median(render_ms):.1f}   (mujoco.Renderer, one render per image: "
+          f"{statistics.median(two_renders_ms[1:]):.1f})")
     print(f"camera_detect_ms: {statistics.median(detect_ms):.1f}")
     print(f"camera_rate_hz: {1e3 / statistics.median(total):.0f}")
     print(f"tracker_frame_ms: {statistics.median(tracker_ms):.3f}")
