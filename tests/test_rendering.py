@@ -56,3 +56,28 @@ def test_one_rgbd_render_gives_the_colour_and_depth_of_mujocos_two_renders():
     np.testing.assert_array_equal(depth, reference.render())
     assert rgb.shape == (240, 320, 3) and rgb.dtype == np.uint8 and depth.dtype == np.float32
     assert 0.3 < float(np.median(depth)) < 3.0, "metres along the camera axis"
+
+
+def test_a_renderer_freed_while_another_renders_leaves_the_other_intact():
+    """Each renderer has its own GL context; freeing one must not free the other's buffers."""
+    import gc
+
+    import numpy as np
+
+    from tutelage.description.robot import builtin_humanoid
+    from tutelage.rendering import RgbdRenderer
+    from tutelage.scenarios.scene import stacking_scene
+    from tutelage.scenarios.world import World
+
+    world = World(builtin_humanoid(), stacking_scene(0))
+    camera = builtin_humanoid().head.camera
+    passing = RgbdRenderer(world.model, 320, 240)
+    kept = RgbdRenderer(world.model, 320, 240)
+    passing.render(world.data, camera)
+    before = kept.render(world.data, camera)  # its context is current as the other goes
+    del passing
+    gc.collect()
+    after = kept.render(world.data, camera)
+    np.testing.assert_array_equal(before[0], after[0])
+    np.testing.assert_array_equal(before[1], after[1])
+    assert before[0].any(), "an image, not a blank buffer"

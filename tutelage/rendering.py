@@ -50,6 +50,7 @@ class RgbdRenderer:
             raise ValueError(f"a {width}x{height} image exceeds the model's offscreen buffer "
                              f"({model.vis.global_.offwidth}x{model.vis.global_.offheight}: <visual><global offwidth/offheight>)")
         self.model, self.width, self.height = model, width, height
+        self._context: mujoco.MjrContext | None = None
         self._gl = mujoco.GLContext(width, height)
         self._gl.make_current()
         self._context = mujoco.MjrContext(model, mujoco.mjtFontScale.mjFONTSCALE_150)
@@ -66,6 +67,18 @@ class RgbdRenderer:
         # The perspective projection in reversed Z, undone: depth = d / (z + c).
         self._c = np.float32(-0.5) * (-(far + near) / (far - near)) - np.float32(0.5)
         self._d = np.float32(-0.5) * (-(np.float32(2) * far * near) / (far - near))
+
+    def close(self) -> None:
+        """Free the GPU resources, the context's own first, with that context current: freed while
+        another renderer's context is current, they would take that renderer's buffers with them."""
+        if self._context is not None:
+            with self._gl.as_current():
+                self._context.free()
+            self._context = None
+            self._gl.free()
+
+    def __del__(self) -> None:
+        self.close()
 
     def render(self, data: mujoco.MjData, camera: str) -> tuple[np.ndarray, np.ndarray]:
         """Colour (height, width, 3) uint8 and depth (height, width) float32 [m] of `camera` at `data`."""
