@@ -21,7 +21,7 @@ import pytest
 from tutelage.description.objects import ObjectDescription, bottle, box, candle, candle_holder, cylinder, glass
 from tutelage.description.robot import builtin_humanoid
 from tutelage.description.tutor import builtin_tutor
-from tutelage.memory.pom import PersistentObjectMemory, TutorState
+from tutelage.memory.pom import PersistentObjectMemory
 from tutelage.perception.head_camera import CameraFrame, HeadCamera
 from tutelage.perception.object_pose import axis_rotation
 from tutelage.perception.proprioception import JointEncoders
@@ -308,28 +308,6 @@ def test_an_object_whose_top_face_something_hangs_over_is_covered_not_missed(ove
     frame = rig.camera.capture()
     assert rig.camera._in_front(frame, *rig.camera._view("red", frame)) != "other", "its centre shows"
     assert rig.camera._sight("red", frame, handling=[]) == sight
-
-
-@pytest.mark.parametrize(("bringing", "carrier"), [(True, None), (False, "left")])
-def test_a_hand_setting_an_object_down_on_another_does_not_carry_the_one_below(bringing, carrier):
-    """The tutor's hand over yellow, unseen: it carries yellow off, unless it brings blue, which the
-    image shows nearer the hand (its hand covers the one below, but grips the one it brings)."""
-    yellow = box("yellow", (0.065, 0.065, 0.05), rgba=YELLOW)
-    blue = box("blue", (0.05, 0.05, 0.06), rgba=BLUE)
-    scene = SceneDescription(
-        Table(), {"yellow": yellow, "blue": blue}, {"yellow": Placement(0.45, -0.1), "blue": Placement(0.5, 0.2)}, 0
-    )
-    rig = Rig(scene)
-    assert set(rig.camera.capture().objects()) == {"yellow", "blue"}
-    below = rig.world.object_pose("yellow").position
-    rig.move_object("blue", below + [0.0, 0.0, 0.05 + 0.002] if bringing else [0.45, 0.7, 0.72])  # or out of view
-    frame = rig.camera.capture()
-    assert ("blue" in frame.objects()) == bringing
-    hand = below + [0.0, 0.0, 0.05 + 0.06 + 0.02]  # just over blue's top (or where it would be)
-    parts = {"head": np.array([1.0, 0.0, 1.6]), "left_hand": hand, "right_hand": np.array([0.9, -0.3, 0.9]),
-             "left_shoulder": np.array([0.95, 0.2, 1.35]), "right_shoulder": np.array([0.95, -0.2, 1.35])}
-    rig.pom.tutor = TutorState(frame.time, np.zeros(19), np.eye(4), parts, frozenset(parts))
-    assert rig.camera._carrier("yellow", {"left": hand}, frame) == carrier
 
 
 def test_no_detection_of_known_objects_that_are_not_in_the_scene():

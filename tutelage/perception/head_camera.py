@@ -306,10 +306,7 @@ class HeadCamera:
 
         A carry goes on while the object stays unseen; one begins when a handling hand
         is within `CARRY_REACH` of the centre of an object in the image (the hand covers
-        what it grips), unless that hand carries another object already or is nearer
-        the centre of one it shows (a hand setting an object down on another covers
-        the one below, but grips the one it brings). An object the robot holds is
-        never the tutor's.
+        what it grips). An object the robot holds is never the tutor's.
         """
         if self.pom.tutor is None or self.pom.holder(name) is not None:
             return None
@@ -319,15 +316,7 @@ class HeadCamera:
             return carrier
         near = {side: float(np.linalg.norm(hand - view[0])) for side, hand in handling.items()}
         side = min(near, key=near.get, default=None)
-        if side is None or near[side] >= CARRY_REACH:
-            return None
-        others = [other for other in self.pom.objects if other != name]
-        if any(self.pom.carrier(other) == side for other in others):
-            return None
-        hand, shown = handling[side], frame.objects()
-        centres = [transform_points(shown[other].pose, self.pom.description(other).feature_point("center")[None])[0]
-                   for other in others if other in shown]
-        return None if any(np.linalg.norm(hand - centre) < near[side] for centre in centres) else side
+        return side if side is not None and near[side] < CARRY_REACH else None
 
     def _sight(self, name: str, frame: CameraFrame, handling: list[np.ndarray]) -> str:
         """Why object `name`, not detected in `frame`, is not seen, were it where it was last seen.
