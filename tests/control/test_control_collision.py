@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from tutelage.architecture.session import table_element
-from tutelage.control.collision import CollisionAvoidance, segment_distances2
+from tutelage.control.collision import CollisionAvoidance
 from tutelage.description.robot import builtin_humanoid
 from tutelage.kinematics.configuration import Configuration
 from tutelage.memory.pom import PersistentObjectMemory
@@ -77,20 +77,3 @@ def test_objects_kept_apart_are_avoided_only_within_their_own_distance():
     assert near(0.02) == [] and near(0.005) == [0.01]
     value, _ = collision.value_and_gradient(Configuration.mirroring(pom.tree, pom.tree.q))
     assert value == pytest.approx(0.5 * 0.005**2 / 0.01, rel=0.05)  # H of eq. (13) with the pair's own distance
-
-
-def test_segment_distances_are_the_closest_points_of_the_segments():
-    """Against a dense sampling of both segments; points (a zero half segment) and parallel ones included."""
-    rng = np.random.default_rng(0)
-    centre_a, centre_b = rng.normal(size=(60, 3)), rng.normal(size=(60, 3))
-    half_a, half_b = rng.normal(size=(60, 3)), rng.normal(size=(60, 3))
-    half_a[:10] = 0.0  # points
-    half_b[10:20] = 2.5 * half_a[10:20]  # parallel
-    got = np.sqrt(segment_distances2(centre_a, half_a, centre_b, half_b))
-    s = np.linspace(-1.0, 1.0, 801)
-    for k in range(60):
-        a = centre_a[k] + s[:, None] * half_a[k]
-        b = centre_b[k] + s[:, None] * half_b[k]
-        sampled = np.sqrt(((a[:, None] - b[None]) ** 2).sum(axis=2)).min()
-        assert got[k] <= sampled + 1e-12
-        assert got[k] >= sampled - 3e-3 * (np.linalg.norm(half_a[k]) + np.linalg.norm(half_b[k])) - 1e-12

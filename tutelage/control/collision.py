@@ -18,10 +18,9 @@ Which arm a robot shape belongs to comes from the kinematic tree: the joint chai
 its link towards the base passes through one of that arm's joints.
 
 Broad phase: every shape is bounded by a capsule (a segment and a radius). All pairs
-are first compared in one vectorised step, capsule against capsule (the closest points
-of their segments; the table, a static box, as the box itself against the sphere about
-the other's capsule); coal then measures only the pairs this finds within the
-activation distance.
+are first compared in one vectorised step, the longer shape of a pair as its capsule
+and the shorter as the sphere around its capsule (the table, a static box, as the box
+itself); coal then measures only the pairs this finds within the activation distance.
 """
 
 from __future__ import annotations
@@ -196,11 +195,14 @@ class CollisionAvoidance:
         self._box_origin = np.array([e.pose[:3, 3] for e in box_of]).reshape(-1, 3)
         self._box_half = np.array([e.part.shape.half_extents for e in box_of]).reshape(-1, 3)
         self._box_reach2 = (ball[self._box_other] + self.activation) ** 2
-        # Every other pair: capsule against capsule.
+        # Every other pair: the shape with the longer capsule as a segment, the other as a ball.
         general = np.setdiff1d(np.arange(len(self._pairs)), self._box_pairs)
+        longer = np.array([self.shapes[a].half_length >= self.shapes[b].half_length for a, b in pair_index[general]], dtype=bool)
         self._general = general
-        self._first, self._second = self._pair_a[general], self._pair_b[general]
-        self._reach2 = (radius[self._first] + radius[self._second] + self.activation) ** 2
+        self._segment = np.where(longer, self._pair_a[general], self._pair_b[general])
+        self._ball = np.where(longer, self._pair_b[general], self._pair_a[general])
+        self._inverse_length2 = 1.0 / np.maximum(np.array([self.shapes[i].half_length for i in self._segment]) ** 2, 1e-12)
+        self._reach2 = (radius[self._segment] + ball[self._ball] + self.activation) ** 2
 
     # -- queries -------------------------------------------------------------------------
 
@@ -214,8 +216,11 @@ class CollisionAvoidance:
         self.world_poses = world
         center = world[:, :3, 3]
         half = np.einsum("sij,sj->si", world[:, :3, :3], self._half_segment)
-        gap2 = segment_distances2(center[self._first], half[self._first], center[self._second], half[self._second])
-        near = self._general[gap2 < self._reach2]
+        seg_center, seg_half = center[self._segment], half[self._segment]
+        rel = center[self._ball] - seg_center
+        along = np.einsum("ki,ki->k", rel, seg_half) * self._inverse_length2
+        rel -= np.minimum(np.maximum(along, -1.0), 1.0)[:, None] * seg_half
+        near = self._general[np.einsum("ki,ki->k", rel, rel) < self._reach2]
         if not len(self._box_pairs):
             return near
         local = np.einsum("kij,ki->kj", self._box_rotation, center[self._box_other] - self._box_origin)
@@ -294,30 +299,6 @@ class CollisionAvoidance:
     def _held(self, shape: Shape) -> str | None:
         """The side holding the object `shape` belongs to, or None (also for non-objects)."""
         return self.pom.holder(shape.owner) if shape.part == "object" else None
-
-
-def segment_distances2(center_a: np.ndarray, half_a: np.ndarray, center_b: np.ndarray, half_b: np.ndarray) -> np.ndarray:
-    """Squared distances (k,) between k pairs of segments, each centre (k, 3) +- half segment (k, 3).
-
-    The closest points of two segments (Ericson, Real-Time Collision Detection, 5.1.9),
-    vectorised: the parameter along a clamped to [-1, 1], then along b for it, then a again
-    for that point of b. A zero half segment is a point.
-    """
-    rel = center_a - center_b
-    aa = np.einsum("ki,ki->k", half_a, half_a)
-    bb = np.einsum("ki,ki->k", half_b, half_b)
-    ab = np.einsum("ki,ki->k", half_a, half_b)
-    ar = np.einsum("ki,ki->k", half_a, rel)
-    br = np.einsum("ki,ki->k", half_b, rel)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        denominator = aa * bb - ab * ab
-        s = np.where(denominator > 1e-12 * np.maximum(aa * bb, 1e-30), (ab * br - ar * bb) / denominator, 0.0)
-        s = np.clip(s, -1.0, 1.0)
-        t = np.where(bb > 1e-18, (ab * s + br) / bb, 0.0)
-        t = np.clip(t, -1.0, 1.0)
-        s = np.where(aa > 1e-18, np.clip((ab * t - ar) / aa, -1.0, 1.0), 0.0)
-    gap = rel + s[:, None] * half_a - t[:, None] * half_b
-    return np.einsum("ki,ki->k", gap, gap)
 
 
 def arm_part(model: pin.Model, hands: dict[str, HandDescription], joint: int) -> tuple[str | None, str]:
