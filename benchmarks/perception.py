@@ -36,8 +36,8 @@ from tutelage.memory.pom import PersistentObjectMemory  # noqa: E402
 from tutelage.perception.head_camera import HeadCamera  # noqa: E402
 from tutelage.perception.motion_tracker import MotionTracker  # noqa: E402
 from tutelage.perception.proprioception import JointEncoders  # noqa: E402
-from tutelage.scenarios.scene import BLUE, GREEN, RED, YELLOW, Region, SceneDescription, place, stacking_scene  # noqa: E402
 from tutelage.rendering import mujoco  # noqa: E402
+from tutelage.scenarios.scene import BLUE, GREEN, RED, YELLOW, Region, SceneDescription, place, stacking_scene  # noqa: E402
 from tutelage.scenarios.world import World  # noqa: E402
 
 
