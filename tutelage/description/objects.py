@@ -12,6 +12,7 @@ as MuJoCo takes them) placed in the object frame.
 
 from __future__ import annotations
 
+import functools
 import inspect
 import math
 from dataclasses import dataclass, field
@@ -57,12 +58,19 @@ class Part:
         return pose
 
     def corners(self) -> np.ndarray:
-        """Points whose convex hull bounds the part, in the object frame, shape (n, 3).
+        """Points whose convex hull bounds the part, in the object frame, shape (n, 3), read-only.
 
         Boxes give their 8 corners; round parts a 16-gon circumscribing each end circle
         (or the sphere's equator and poles), so bounds taken from them are tight.
         """
-        return self.shape.hull_points() @ self.rotation().T + np.asarray(self.pos)
+        return self._corners
+
+    @functools.cached_property
+    def _corners(self) -> np.ndarray:
+        # Perception and segmentation ask for them every control period; the part never changes.
+        corners = self.shape.hull_points() @ self.rotation().T + np.asarray(self.pos)
+        corners.setflags(write=False)
+        return corners
 
 
 @dataclass(frozen=True)

@@ -89,22 +89,24 @@ class Saliency:
         self._last_cue: dict[tuple[str, str], float] = {}
         self._still_since: dict[str, float] = {}
         self.cues: list[tuple[float, str, str]] = []
-        self._distances: dict[tuple[int, str], float] = {}
+        self._distances: dict[str, np.ndarray] = {}
+        self._cylinders: dict[str, tuple[float, float, float]] = {}
 
     def update(self, time: float) -> dict[str, str | None]:
         """Advance to `time` [s]: decay, apply the cues, re-sort, rebind; returns the linked objects."""
         dt = 0.0 if self._time is None else max(0.0, time - self._time)
         self._time = time
-        self._distances = {}  # hand-object distances of this update (poses and hands hold still during it)
         settings = self.settings
         tutor = self.pom.tutor
         hands = [] if tutor is None else [tutor.parts["left_hand"], tutor.parts["right_hand"]]
+        poses = {name: self.pom.pose(name) for name in self.pom.objects}
+        self._distances = self._hand_distances(hands, poses)
         arms = []
         if tutor is not None:
-            for side in ("left", "right"):
+            for k, side in enumerate(("left", "right")):
                 hand = tutor.parts[f"{side}_hand"]
                 speed = _norm(self._velocity(f"tutor.{side}_hand", hand, time))
-                if speed >= settings.point_still or self._holds_something(hand):
+                if speed >= settings.point_still or self._holds_something(k):
                     self._still_since.pop(side, None)
                 elif time - self._still_since.setdefault(side, time) >= settings.point_hold:
                     arms.append((tutor.parts[f"{side}_shoulder"], hand))
@@ -114,7 +116,7 @@ class Saliency:
                 self.values[name] = value * math.exp(-dt / settings.hide_tau)
                 self._history.pop(name, None)
                 continue
-            position = self.pom.pose(name)[:3, 3]
+            position = poses[name][:3, 3]
             gain = self._pointing(name, position, arms, dt, time)
             if record.last_update < time - settings.unseen_after:
                 # Out of view, or covered by the tutor's hand: a hand moving where the
@@ -125,7 +127,7 @@ class Saliency:
                 self.values[name] = min(1.0, value + gain)
                 continue
             value = settings.baseline + (value - settings.baseline) * math.exp(-dt / settings.decay_tau)
-            value += gain + self._handling(name, position, hands, dt, time)
+            value += gain + self._handling(name, position, dt, time)
             self.values[name] = min(1.0, max(value, settings.baseline))
         self.ranking = self._sorted()
         linked = {
@@ -137,12 +139,12 @@ class Saliency:
 
     # -- cues ----------------------------------------------------------------------------
 
-    def _handling(self, name: str, position: np.ndarray, hands: list[np.ndarray], dt: float, time: float) -> float:
+    def _handling(self, name: str, position: np.ndarray, dt: float, time: float) -> float:
         """Saliency gained from being moved near a tutor hand or tapped (seen objects)."""
         settings = self.settings
         gain = 0.0
         velocity = self._velocity(name, position, time)
-        distances = [self._distance(h, name) for h in hands]
+        distances = self._distances.get(name, ())
         if any(d < settings.hand_reach for d in distances) and _norm(velocity) > settings.move_speed:
             gain += settings.move_gain * dt
             self._note(time, name, "moved by the tutor")
@@ -176,9 +178,9 @@ class Saliency:
                 self._note(time, name, "pointed at")
         return gain
 
-    def _holds_something(self, hand: np.ndarray) -> bool:
-        """Whether a tutor hand (3,) touches an object it may be holding (a seen one, or one it covers)."""
-        return any(self._distance(hand, name) < self.settings.touch_distance for name in self.pom.objects)
+    def _holds_something(self, hand: int) -> bool:
+        """Whether tutor hand `hand` (0 left, 1 right) touches an object it may be holding (a seen one, or one it covers)."""
+        return any(distances[hand] < self.settings.touch_distance for distances in self._distances.values())
 
     def hand_speed(self, side: str) -> float:
         """Speed [m/s] of the tutor's hand on `side` over the last 0.2 s (0 before it is known)."""
@@ -194,26 +196,33 @@ class Saliency:
         near = _norm(tutor.parts[f"{side}_hand"] - point) <= self.settings.hand_reach + 0.05
         return near and self.hand_speed(side) > self.settings.move_speed
 
-    def _distance(self, hand: np.ndarray, name: str) -> float:
-        """Distance [m] from a tutor hand's palm centre to the object's bounding cylinder, less the palm's half thickness.
+    def _hand_distances(self, hands: list[np.ndarray], poses: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
+        """Distance [m] from each tutor hand's palm centre (world (3,) each) to each object's
+        bounding cylinder, less the palm's half thickness: object name -> shape (len(hands),).
 
-        Computed once per update for each hand (one of the tutor's part arrays, alive all
-        update long: its id names it) and object; pointing and handling both ask.
+        `poses` are the objects' world poses (4, 4). Pointing and handling both ask, so it is
+        computed once per update, for all objects and hands in one go.
         """
-        key = (id(hand), name)
-        distance = self._distances.get(key)
-        if distance is None:
-            distance = self._distances[key] = self._distance_now(hand, name)
-        return distance
+        if not hands or not poses:
+            return {}
+        names = list(poses)
+        stacked = np.array([poses[name] for name in names])
+        # Each hand in each object's frame, shape (hands, objects, 3).
+        local = np.einsum("nji,hnj->hni", stacked[:, :3, :3], np.array(hands)[:, None, :] - stacked[None, :, :3, 3])
+        radius, low, high = np.array([self._cylinder(name) for name in names]).T
+        radial = np.maximum(0.0, np.hypot(local[..., 0], local[..., 1]) - radius)
+        vertical = np.maximum(0.0, np.maximum(low - local[..., 2], local[..., 2] - high))
+        distances = np.maximum(0.0, np.hypot(radial, vertical) - PALM_HALF_THICKNESS)
+        return {name: distances[:, k] for k, name in enumerate(names)}
 
-    def _distance_now(self, hand: np.ndarray, name: str) -> float:
-        pose = self.pom.pose(name)
-        local = pose[:3, :3].T @ (hand - pose[:3, 3])
-        proxy = self.pom.description(name).proxy
-        radial = max(0.0, math.hypot(local[0], local[1]) - proxy.shape.size[0])
-        low, high = proxy.pos[2] - proxy.shape.size[1], proxy.pos[2] + proxy.shape.size[1]
-        vertical = max(0.0, low - local[2], local[2] - high)
-        return max(0.0, math.hypot(radial, vertical) - PALM_HALF_THICKNESS)
+    def _cylinder(self, name: str) -> tuple[float, float, float]:
+        """(radius, bottom, top) [m] of the cylinder of object `name`'s proxy about its z axis, in its frame."""
+        cylinder = self._cylinders.get(name)
+        if cylinder is None:
+            proxy = self.pom.description(name).proxy
+            half = proxy.shape.size[1]
+            cylinder = self._cylinders[name] = (proxy.shape.size[0], proxy.pos[2] - half, proxy.pos[2] + half)
+        return cylinder
 
     def _velocity(self, name: str, position: np.ndarray, time: float) -> np.ndarray:
         """Velocity (3,) [m/s] of an object (or a tutor hand) over the last 0.2 s of its positions."""
