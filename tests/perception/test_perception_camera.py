@@ -21,7 +21,7 @@ import pytest
 from tutelage.description.objects import ObjectDescription, bottle, box, candle, candle_holder, cylinder, glass
 from tutelage.description.robot import builtin_humanoid
 from tutelage.description.tutor import builtin_tutor
-from tutelage.memory.pom import PersistentObjectMemory
+from tutelage.memory.pom import PersistentObjectMemory, TutorState
 from tutelage.perception.head_camera import CameraFrame, HeadCamera
 from tutelage.perception.object_pose import axis_rotation
 from tutelage.perception.proprioception import JointEncoders
@@ -308,6 +308,28 @@ def test_an_object_whose_top_face_something_hangs_over_is_covered_not_missed(ove
     frame = rig.camera.capture()
     assert rig.camera._in_front(frame, *rig.camera._view("red", frame)) != "other", "its centre shows"
     assert rig.camera._sight("red", frame, handling=[]) == sight
+
+
+@pytest.mark.parametrize(("carrying", "carrier"), [(True, None), (False, "left")])
+def test_a_hand_setting_what_it_carries_down_on_an_object_does_not_carry_that_one_too(carrying, carrier):
+    """The tutor's moving hand over yellow, which is unseen: the hand takes yellow along, unless
+    it carries blue (unseen in it) already: then it covers yellow while setting blue down on it."""
+    yellow = box("yellow", (0.065, 0.065, 0.05), rgba=YELLOW)
+    blue = box("blue", (0.05, 0.05, 0.06), rgba=BLUE)
+    scene = SceneDescription(
+        Table(), {"yellow": yellow, "blue": blue}, {"yellow": Placement(0.45, -0.1), "blue": Placement(0.5, 0.2)}, 0
+    )
+    rig = Rig(scene)
+    assert set(rig.camera.capture().objects()) == {"yellow", "blue"}
+    below = rig.world.object_pose("yellow").position
+    hand = below + [0.0, 0.0, 0.05 + 0.06 + 0.02]  # just over where blue comes to stand on yellow
+    parts = {"head": np.array([1.0, 0.0, 1.6]), "left_hand": hand, "right_hand": np.array([0.9, -0.3, 0.9]),
+             "left_shoulder": np.array([0.95, 0.2, 1.35]), "right_shoulder": np.array([0.95, -0.2, 1.35])}
+    frame = rig.camera.capture()
+    rig.pom.tutor = TutorState(frame.time, np.zeros(19), np.eye(4), parts, frozenset(parts))
+    if carrying:
+        rig.pom.carried_by_tutor("blue", "left", frame.time)
+    assert rig.camera._carrier("yellow", {"left": hand}, frame) == carrier
 
 
 def test_no_detection_of_known_objects_that_are_not_in_the_scene():

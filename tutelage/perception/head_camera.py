@@ -306,7 +306,9 @@ class HeadCamera:
 
         A carry goes on while the object stays unseen; one begins when a handling hand
         is within `CARRY_REACH` of the centre of an object in the image (the hand covers
-        what it grips). An object the robot holds is never the tutor's.
+        what it grips), unless that hand carries another object already: a hand setting
+        what it carries down on an object covers the one below, and does not grip it
+        too. An object the robot holds is never the tutor's.
         """
         if self.pom.tutor is None or self.pom.holder(name) is not None:
             return None
@@ -316,7 +318,9 @@ class HeadCamera:
             return carrier
         near = {side: float(np.linalg.norm(hand - view[0])) for side, hand in handling.items()}
         side = min(near, key=near.get, default=None)
-        return side if side is not None and near[side] < CARRY_REACH else None
+        if side is None or near[side] >= CARRY_REACH:
+            return None
+        return None if any(self.pom.carrier(other) == side for other in self.pom.objects if other != name) else side
 
     def _sight(self, name: str, frame: CameraFrame, handling: list[np.ndarray]) -> str:
         """Why object `name`, not detected in `frame`, is not seen, were it where it was last seen.
