@@ -17,12 +17,13 @@ from dataclasses import dataclass
 import numpy as np
 import pytest
 
+from tutelage.control.collision import CollisionAvoidance
 from tutelage.learning.skill import LearnedSkill
 from tutelage.learning.skill_learning import learn_skill
 from tutelage.learning.synthetic import pouring_demonstrations
 from tutelage.learning.task_space_pool import CAMERA_AXIS
 from tutelage.memory.pom import feature_frame
-from tutelage.sequencing.learned import ALIGNED, RIM_CLEARANCE, LearnedMovement
+from tutelage.sequencing.learned import ALIGNED, APART, RIM_CLEARANCE, LearnedMovement
 from tutelage.sequencing.movement_planning import MovementOptimisation
 from tutelage.sequencing.kinematic import KinematicRobot
 from tutelage.sequencing.primitive import Sequence, Status
@@ -213,6 +214,22 @@ def test_held_in_both_hands_l2_keeps_its_place_in_either_space_of_the_mirror_pai
     assert rig.run(movement, max_time=30.0) is Status.DONE, movement.failure
     assert np.linalg.norm(rig.pom.pose("green.bottom")[:3, 3] - green) < 0.01
     assert np.linalg.norm(rig.pom.pose("red.bottom")[:3, 3] - red) > 0.1
+
+
+def test_stacking_held_in_both_hands_avoids_each_hand_only_close_to_the_other_object(make_rig, stacking_skill):
+    """Put together, the two objects touch, and each holding hand's palm comes within 2-3 cm of the
+    other object: avoided at the full activation distance, that stalled a bimanual stack 1 cm short."""
+    rig = make_rig()
+    rig.pick_up("red")
+    right = Sequence("pick up green", [ReachPreGrasp("right", "green"), Grasp("right", "green"), Lift("green", 0.06)])
+    assert rig.run(right, max_time=20.0) is Status.DONE, right.failure
+    rig.pom.bind({"L1": "red", "L2": "green"})
+    collision = rig.ctx.collision = CollisionAvoidance(rig.pom)
+    assert collision.avoided_within("left_hand", "green") == collision.activation
+    LearnedMovement(stacking_skill("L1.bottom@L2.top")).start(rig.ctx)
+    assert collision.avoided_within("red", "green") is None
+    assert collision.avoided_within("left_hand", "green") == collision.avoided_within("right_hand", "red") == APART
+    assert collision.avoided_within("left_hand", "table") == collision.activation
 
 
 @functools.cache

@@ -158,6 +158,11 @@ class CollisionAvoidance:
         self._ignored.discard(frozenset((a, b)))
         self.refresh()
 
+    def avoided_within(self, a: str, b: str) -> float | None:
+        """[m] how close owners `a` and `b` are avoided: the activation, a `keep_apart` distance, or None if ignored."""
+        pair = frozenset((a, b))
+        return None if pair in self._ignored else self._within.get(pair, self.activation)
+
     def refresh(self) -> None:
         """Re-read the POM's objects and rebuild the pairs (after objects appear, are grasped or released)."""
         known = {shape.owner for shape in self.shapes}

@@ -52,6 +52,7 @@ follows the vectors, interpolated, instead.
 
 from __future__ import annotations
 
+import itertools
 from collections.abc import Callable, Mapping
 
 import numpy as np
@@ -86,7 +87,9 @@ RIM_CLEARANCE = 0.01
 APART = 0.01
 """[m] objects that must not touch are avoided only this close: a pour holds the bottle's
 mouth about 2 cm above the glass's rim, as the demonstrations did, and a wider margin
-would push it off the glass."""
+would push it off the glass. A hand holding one of two objects that are put together (stacked) is
+avoided this close to the other: its palm is at its object's side, 2-3 cm from the other
+when they touch (at the full activation distance a bimanual stack stalled 1 cm short)."""
 IN_VIEW_PLANE = np.array([np.pi / 2])
 """The tilting object's up axis stays at right angles to the viewing axis."""
 STEADY_ROLE = "L2"
@@ -210,6 +213,10 @@ class LearnedMovement(Primitive):
         if ctx.collision is not None:
             if self.touch:
                 ctx.collision.ignore(*self.objects.values())
+                for obj, other in itertools.permutations(self.objects.values()):
+                    side = ctx.pom.holder(obj)
+                    if side is not None:
+                        ctx.collision.keep_apart(f"{side}_hand", other, within=APART)
             else:
                 ctx.collision.keep_apart(*self.objects.values(), within=APART)
         ctx.say(f"{self.name}: {self.space.point_object} = {self.objects[self.space.point_object]}, "
