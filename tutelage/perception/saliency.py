@@ -179,7 +179,8 @@ class Saliency:
         return gain
 
     def _holds_something(self, hand: int) -> bool:
-        """Whether tutor hand `hand` (0 left, 1 right) touches an object it may be holding (a seen one, or one it covers)."""
+        """Whether tutor hand `hand` (0 left, 1 right) touches an object it may be holding
+        (a seen one, or one it covers)."""
         return any(distances[hand] < self.settings.touch_distance for distances in self._distances.values())
 
     def hand_speed(self, side: str) -> float:
